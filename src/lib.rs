@@ -1,7 +1,57 @@
-//! `sph`: Smoothed Particle Hydrodynamics.
+//! `sph`: Smoothed Particle Hydrodynamics in 1, 2 and 3 dimensions.
+//!
+//! # A tour
+//!
+//! The pieces follow the data flow of an SPH computation:
+//!
+//! - [`math::Vector`] — the `D`-component vector everything is written in; the
+//!   dimension is a const generic, chosen once at the top of a program.
+//! - [`domain::Domain`] — the box, open or periodic per axis, with wrapping and
+//!   the minimum-image separation.
+//! - [`particles::Particles`] — the particle set as a struct of arrays, with
+//!   stable ids.
+//! - [`setup`] — lattices, perturbed lattices and random positions, seeded.
+//! - [`kernels`] — nine smoothing kernels with exact normalisation in every
+//!   dimension (B-splines, Wendland, Müller et al. 2003); `H` is always the
+//!   compact support radius.
+//! - [`neighbours`] — fixed-radius neighbour search, exact to the last bit
+//!   against brute force, parallel.
+//! - [`physics`] — density summation (and, as they come, forces).
+//! - [`studies`] — experiments such as the report's kernel-accuracy study.
+//! - [`io`] and [`plot`] — snapshots (text, CSV), atomic output, PNG figures.
+//!
+//! # Example: the density of a lattice
+//!
+//! ```
+//! use sph::kernels::{Kernel, KernelKind, ScaledKernel};
+//! use sph::neighbours::{Method, NeighbourSearch};
+//! use sph::setup::BoxSetup;
+//!
+//! // 32 × 32 particles at cell centres of the periodic unit square, ρ₀ = 1.
+//! let (domain, particles) = BoxSetup::new(32, 1.0).build::<2>().unwrap();
+//! let h = 0.1; // support radius: 3.2 lattice spacings
+//! let mut search = NeighbourSearch::new(Method::FASTEST, domain, h).unwrap();
+//! search.update(&particles.position).unwrap();
+//!
+//! // ρ_i = Σ_j m_j W(|x_i − x_j|, H), the particle itself included.
+//! let w = ScaledKernel::<_, 2>::new(KernelKind::WendlandC6, h);
+//! let mut rho = particles.mass[0] * w.w(0.0);
+//! search.for_each_neighbour(0, |j, _r_ij, r| rho += particles.mass[j] * w.w(r));
+//! assert!((rho - 1.0).abs() < 5e-3);
+//! ```
+//!
+//! The same sum over every particle, in parallel, is
+//! [`physics::density::summation`]; the command-line tool `sph density` runs it
+//! over kernels and radii and writes tables and plots.
 #![warn(missing_docs)]
 
 pub mod domain;
+pub mod io;
 pub mod kernels;
 pub mod math;
+pub mod neighbours;
 pub mod particles;
+pub mod physics;
+pub mod plot;
+pub mod setup;
+pub mod studies;

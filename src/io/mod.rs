@@ -1,0 +1,168 @@
+//! Reading and writing particles and results.
+//!
+//! - [`text`]: the human-readable snapshot of the report, a block per particle;
+//! - [`csv`]: one particle per row, with a header;
+//! - [`atomic`]: output that appears whole or not at all (temporary file or
+//!   directory, then a rename).
+//!
+//! Numbers are written in the shortest form that reads back to the same `f64`,
+//! so a round trip loses nothing.
+
+pub mod atomic;
+pub mod csv;
+pub mod text;
+
+use crate::math::Vector;
+use crate::particles::Particles;
+use std::fmt::Write as _;
+use std::path::Path;
+use thiserror::Error;
+
+/// A snapshot that cannot be read, with the place and what was expected.
+#[derive(Debug, Error)]
+pub enum SnapshotError {
+    /// The file cannot be opened or read.
+    #[error("cannot read {path}: {error}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The cause.
+        error: std::io::Error,
+    },
+    /// The content is malformed.
+    #[error("{path}, line {line}: {message}")]
+    Malformed {
+        /// The file.
+        path: String,
+        /// The 1-based line number.
+        line: usize,
+        /// What was expected and what was found.
+        message: String,
+    },
+    /// The content is well formed but does not fit the request.
+    #[error("{path}: {message}")]
+    Mismatch {
+        /// The file.
+        path: String,
+        /// What does not fit.
+        message: String,
+    },
+}
+
+/// One particle as read from a file, before its dimension is checked.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Record {
+    /// The stable id, if the file gives one.
+    pub id: Option<u64>,
+    /// The mass, if given.
+    pub mass: Option<f64>,
+    /// The position (1 to 3 components).
+    pub position: Vec<f64>,
+    /// The velocity, if given.
+    pub velocity: Option<Vec<f64>>,
+    /// The density, if given.
+    pub density: Option<f64>,
+    /// The pressure, if given.
+    pub pressure: Option<f64>,
+}
+
+/// Particles read from a file, of a dimension known only at run time.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Snapshot {
+    /// The dimension: the number of position components.
+    pub dimension: usize,
+    /// The particles, in file order.
+    pub records: Vec<Record>,
+    /// Where they came from, for messages.
+    pub source: String,
+}
+
+impl Snapshot {
+    /// Reads a CSV snapshot (`.csv`, or a first data line with commas) or a text snapshot.
+    pub fn read(path: &Path) -> Result<Self, SnapshotError> {
+        let name = path.display().to_string();
+        let content = std::fs::read_to_string(path).map_err(|error| SnapshotError::Io { path: name.clone(), error })?;
+        let is_csv = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("csv"))
+            || content
+                .lines()
+                .map(str::trim)
+                .find(|l| !l.is_empty() && !l.starts_with('#'))
+                .is_some_and(|l| l.contains(','));
+        if is_csv { csv::parse(&content, &name) } else { text::parse(&content, &name) }
+    }
+
+    /// The particles as a set of dimension `D`; missing fields are zero, except
+    /// ids (the file order) and masses (`default_mass`).
+    pub fn into_particles<const D: usize>(self, default_mass: f64) -> Result<Particles<D>, SnapshotError> {
+        if self.dimension != D {
+            return Err(SnapshotError::Mismatch {
+                path: self.source,
+                message: format!("the file holds {}D positions, but {D}D was asked for", self.dimension),
+            });
+        }
+        let mut particles = Particles::with_capacity(self.records.len());
+        for (k, r) in self.records.into_iter().enumerate() {
+            let vector = |v: &[f64]| Vector::<D>::from_fn(|c| v[c]);
+            particles.push(crate::particles::Particle {
+                id: r.id.unwrap_or(k as u64),
+                mass: r.mass.unwrap_or(default_mass),
+                position: vector(&r.position),
+                velocity: r.velocity.as_deref().map(vector).unwrap_or_default(),
+                density: r.density.unwrap_or(0.0),
+                pressure: r.pressure.unwrap_or(0.0),
+            });
+        }
+        Ok(particles)
+    }
+}
+
+/// Appends `x` in the shortest form that parses back to the same value:
+/// plain decimals for moderate magnitudes, scientific notation otherwise.
+pub fn push_f64(out: &mut String, x: f64) {
+    let a = x.abs();
+    if a == 0.0 || (1e-5..1e16).contains(&a) || !x.is_finite() {
+        let _ = write!(out, "{x}");
+    } else {
+        let _ = write!(out, "{x:e}");
+    }
+}
+
+/// `x` formatted by [`push_f64`].
+pub fn format_f64(x: f64) -> String {
+    let mut s = String::new();
+    push_f64(&mut s, x);
+    s
+}
+
+/// Parses a number, with a message naming what was expected.
+pub(crate) fn parse_f64(field: &str, what: &str) -> Result<f64, String> {
+    field.trim().parse::<f64>().map_err(|_| format!("{what}: expected a number, found `{}`", field.trim()))
+}
+
+/// Parses a particle id.
+pub(crate) fn parse_id(field: &str, what: &str) -> Result<u64, String> {
+    field
+        .trim()
+        .parse::<u64>()
+        .map_err(|_| format!("{what}: expected a non-negative integer, found `{}`", field.trim()))
+}
+
+/// The coordinate names of the components.
+pub const AXES: [&str; 3] = ["x", "y", "z"];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_round_trip_exactly() {
+        for x in
+            [0.0, -0.0, 1.0, 0.1, 1.0 / 3.0, 1e-300, 5e-324, 1.7976931348623157e308, -2.5e-7, 123456.789, f64::EPSILON]
+        {
+            let s = format_f64(x);
+            assert_eq!(s.parse::<f64>().unwrap().to_bits(), x.to_bits(), "{x} -> {s}");
+        }
+        assert_eq!(format_f64(0.5), "0.5");
+        assert_eq!(format_f64(1e-7), "1e-7");
+    }
+}

@@ -1,0 +1,48 @@
+//! The O(N²) reference search: every pair is tested. It defines the answer the
+//! fast methods must reproduce exactly, and is meant for tests and tiny sets.
+
+use super::SearchMethod;
+use crate::domain::Domain;
+use crate::math::Vector;
+
+/// Brute-force search over all pairs.
+#[derive(Clone, Debug, Default)]
+pub struct Brute<const D: usize> {
+    positions: Vec<Vector<D>>,
+    domain: Option<Domain<D>>,
+    radius_squared: f64,
+}
+
+impl<const D: usize> Brute<D> {
+    #[inline]
+    fn scan(&self, x: Vector<D>, skip: Option<usize>, mut f: impl FnMut(usize, Vector<D>, f64)) {
+        let Some(domain) = &self.domain else { return };
+        for (j, &xj) in self.positions.iter().enumerate() {
+            if Some(j) == skip {
+                continue;
+            }
+            let r_ij = domain.separation(x, xj);
+            let r2 = r_ij.norm_squared();
+            if r2 < self.radius_squared {
+                f(j, r_ij, r2.sqrt());
+            }
+        }
+    }
+}
+
+impl<const D: usize> SearchMethod<D> for Brute<D> {
+    fn rebuild(&mut self, positions: &[Vector<D>], domain: &Domain<D>, radius: f64) {
+        self.positions.clear();
+        self.positions.extend_from_slice(positions);
+        self.domain = Some(*domain);
+        self.radius_squared = radius * radius;
+    }
+
+    fn for_each_neighbour<F: FnMut(usize, Vector<D>, f64)>(&self, i: usize, f: F) {
+        self.scan(self.positions[i], Some(i), f);
+    }
+
+    fn for_each_within<F: FnMut(usize, Vector<D>, f64)>(&self, x: Vector<D>, f: F) {
+        self.scan(x, None, f);
+    }
+}

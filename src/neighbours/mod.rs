@@ -1,0 +1,358 @@
+//! Fixed-radius neighbour search: every pair of particles closer than the
+//! support radius `h`.
+//!
+//! One interface, [`NeighbourSearch`], serves density, forces and probes, over
+//! several methods chosen by name ([`Method`]). Whatever the method, the answer
+//! is exactly the brute-force one: particle `j ≠ i` is a neighbour of `i` when
+//! the minimum-image separation `r_ij` (computed by [`Domain::separation`])
+//! satisfies `|r_ij|² < h²` in double precision.
+//!
+//! ```
+//! use sph::{domain::Domain, math::Vector, neighbours::{Method, NeighbourSearch}};
+//! let domain = Domain::<2>::periodic_cube(1.0).unwrap();
+//! let positions = vec![Vector::new([0.05, 0.5]), Vector::new([0.95, 0.5]), Vector::new([0.5, 0.5])];
+//! let mut search = NeighbourSearch::new(Method::Grid, domain, 0.2).unwrap();
+//! search.update(&positions).unwrap();
+//! let mut found = Vec::new();
+//! search.for_each_neighbour(0, |j, r_ij, r| found.push((j, r_ij[0], r)));
+//! // Particle 1 is 0.1 away through the periodic boundary; particle 2 is too far.
+//! assert_eq!(found.len(), 1);
+//! assert_eq!(found[0].0, 1);
+//! assert!((found[0].1 - 0.1).abs() < 1e-12);
+//! ```
+
+mod brute;
+mod grid;
+mod scan;
+
+pub use brute::Brute;
+pub use grid::Grid;
+
+use crate::domain::Domain;
+use crate::math::Vector;
+use rayon::prelude::*;
+use std::fmt;
+use std::str::FromStr;
+use thiserror::Error;
+
+/// A search that cannot be built or updated, with the offending value.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum SearchError {
+    /// The radius is zero, negative or not finite.
+    #[error("the support radius H must be finite and > 0, got {0}")]
+    RadiusNotPositive(f64),
+    /// The radius reaches half a periodic edge, where the minimum image breaks down.
+    #[error("the support radius H = {radius} must be < L/2 = {max} (axis {axis} is periodic with L = {length})")]
+    RadiusTooLarge {
+        /// The radius given.
+        radius: f64,
+        /// Half the periodic edge.
+        max: f64,
+        /// The periodic edge length.
+        length: f64,
+        /// The axis.
+        axis: usize,
+    },
+    /// A position has a NaN or infinite coordinate.
+    #[error("particle {index} has a non-finite position {position:?}")]
+    NonFinite {
+        /// The particle's index.
+        index: usize,
+        /// Its coordinates.
+        position: Vec<f64>,
+    },
+    /// A position lies outside the box on a periodic axis.
+    #[error(
+        "particle {index} has coordinate {value} on periodic axis {axis}, outside [{min}, {max}); wrap positions into the box first"
+    )]
+    OutsidePeriodicBox {
+        /// The particle's index.
+        index: usize,
+        /// The axis.
+        axis: usize,
+        /// The coordinate.
+        value: f64,
+        /// The lower bound of the box.
+        min: f64,
+        /// The upper bound of the box.
+        max: f64,
+    },
+    /// More particles than 32-bit indices can name.
+    #[error("{0} particles is more than the neighbour search supports (2^32 - 1)")]
+    TooManyParticles(usize),
+}
+
+/// The available search methods, by their command-line names.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// `brute`: every pair, O(N²); the reference for tests.
+    Brute,
+    /// `grid`: a uniform cell list with particles sorted by cell.
+    Grid,
+}
+
+impl Method {
+    /// Every method.
+    pub const ALL: [Method; 2] = [Method::Brute, Method::Grid];
+
+    /// The fastest method, the default everywhere.
+    pub const FASTEST: Method = Method::Grid;
+
+    /// The command-line name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Brute => "brute",
+            Method::Grid => "grid",
+        }
+    }
+}
+
+impl fmt::Display for Method {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// An unknown method name.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[error("unknown search method `{0}`; expected one of: {names}", names = Method::ALL.map(Method::name).join(", "))]
+pub struct UnknownMethod(pub String);
+
+impl FromStr for Method {
+    type Err = UnknownMethod;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Self::ALL.into_iter().find(|m| m.name() == s).ok_or_else(|| UnknownMethod(s.to_string()))
+    }
+}
+
+/// What every search method does. The generic closures make this a static
+/// interface; [`NeighbourSearch`] picks the method at run time.
+pub trait SearchMethod<const D: usize>: Send + Sync {
+    /// Rebuilds the structure for `positions`, which [`NeighbourSearch`] has
+    /// checked (finite, inside the box on periodic axes, at most `u32::MAX`).
+    fn rebuild(&mut self, positions: &[Vector<D>], domain: &Domain<D>, radius: f64);
+
+    /// Calls `f(j, r_ij, |r_ij|)` for every neighbour `j ≠ i` of particle `i`.
+    fn for_each_neighbour<F: FnMut(usize, Vector<D>, f64)>(&self, i: usize, f: F);
+
+    /// Calls `f(j, x − x_j, |x − x_j|)` for every particle within the radius of
+    /// the point `x` (wrapped into the box).
+    fn for_each_within<F: FnMut(usize, Vector<D>, f64)>(&self, x: Vector<D>, f: F);
+}
+
+/// The methods' structures, one variant each.
+#[derive(Clone, Debug)]
+enum Structure<const D: usize> {
+    Brute(Brute<D>),
+    Grid(Grid<D>),
+}
+
+macro_rules! on_structure {
+    ($structure:expr, $s:ident => $body:expr) => {
+        match $structure {
+            Structure::Brute($s) => $body,
+            Structure::Grid($s) => $body,
+        }
+    };
+}
+
+/// A neighbour search over one domain and radius, rebuilt by [`update`]
+/// whenever the particles move.
+///
+/// [`update`]: Self::update
+#[derive(Clone, Debug)]
+pub struct NeighbourSearch<const D: usize> {
+    method: Method,
+    domain: Domain<D>,
+    radius: f64,
+    len: usize,
+    structure: Structure<D>,
+}
+
+impl<const D: usize> NeighbourSearch<D> {
+    /// A search with `method` for pairs closer than `radius` in `domain`.
+    ///
+    /// The radius must be finite, positive and below half of every periodic edge.
+    pub fn new(method: Method, domain: Domain<D>, radius: f64) -> Result<Self, SearchError> {
+        check_radius(&domain, radius)?;
+        let structure = match method {
+            Method::Brute => Structure::Brute(Brute::default()),
+            Method::Grid => Structure::Grid(Grid::default()),
+        };
+        Ok(Self { method, domain, radius, len: 0, structure })
+    }
+
+    /// The method.
+    pub fn method(&self) -> Method {
+        self.method
+    }
+
+    /// The search radius.
+    pub fn radius(&self) -> f64 {
+        self.radius
+    }
+
+    /// The domain.
+    pub fn domain(&self) -> &Domain<D> {
+        &self.domain
+    }
+
+    /// The number of particles of the last update.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether the last update had no particles.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Rebuilds the search for new positions. Refuses non-finite positions and
+    /// positions outside the box on a periodic axis, leaving the search as it was.
+    pub fn update(&mut self, positions: &[Vector<D>]) -> Result<(), SearchError> {
+        check_positions(&self.domain, positions)?;
+        on_structure!(&mut self.structure, s => s.rebuild(positions, &self.domain, self.radius));
+        self.len = positions.len();
+        Ok(())
+    }
+
+    /// Calls `f(j, r_ij, |r_ij|)` for every neighbour `j ≠ i` of particle `i`,
+    /// with `r_ij = x_i − x_j` the minimum-image separation.
+    #[inline]
+    pub fn for_each_neighbour<F: FnMut(usize, Vector<D>, f64)>(&self, i: usize, f: F) {
+        assert!(i < self.len, "particle {i} out of range: the search holds {} particles", self.len);
+        on_structure!(&self.structure, s => s.for_each_neighbour(i, f))
+    }
+
+    /// Calls `f(j, x − x_j, |x − x_j|)` for every particle `j` closer than the
+    /// radius to the point `x` (any point; wrapped into the box first).
+    pub fn for_each_within<F: FnMut(usize, Vector<D>, f64)>(&self, x: Vector<D>, f: F) {
+        assert!(x.is_finite(), "query point {x:?} is not finite");
+        let x = self.domain.wrap(x);
+        on_structure!(&self.structure, s => s.for_each_within(x, f))
+    }
+
+    /// Fills `lists` with every particle's neighbours, in parallel. The lists'
+    /// buffers are reused, so repeated calls of similar size do not allocate.
+    pub fn fill_lists(&self, lists: &mut NeighbourLists) {
+        lists.fill(self.len, |i, out| self.for_each_neighbour(i, |j, _, _| out.push(j as u32)));
+    }
+}
+
+/// Neighbour lists in compressed sparse row form: the neighbours of particle `i`
+/// are `indices[offsets[i]..offsets[i + 1]]`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct NeighbourLists {
+    offsets: Vec<usize>,
+    indices: Vec<u32>,
+    chunks: Vec<Vec<u32>>,
+    chunk_offsets: Vec<Vec<usize>>,
+}
+
+/// Particles per parallel task when filling lists; fixed, so the result does
+/// not depend on the number of threads.
+const LIST_CHUNK: usize = 2048;
+
+impl NeighbourLists {
+    /// Empty lists.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The number of particles.
+    pub fn len(&self) -> usize {
+        self.offsets.len().saturating_sub(1)
+    }
+
+    /// Whether there are no particles.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The neighbours of particle `i`.
+    #[inline]
+    pub fn neighbours(&self, i: usize) -> &[u32] {
+        &self.indices[self.offsets[i]..self.offsets[i + 1]]
+    }
+
+    /// The offsets (`len() + 1` entries).
+    pub fn offsets(&self) -> &[usize] {
+        &self.offsets
+    }
+
+    /// All neighbour indices, particle after particle.
+    pub fn indices(&self) -> &[u32] {
+        &self.indices
+    }
+
+    /// The number of directed pairs (the sum of all list lengths).
+    pub fn pair_count(&self) -> usize {
+        self.indices.len()
+    }
+
+    /// Rebuilds the lists of `n` particles, `visit(i, out)` pushing particle
+    /// `i`'s neighbours into `out`, in parallel over fixed chunks.
+    fn fill(&mut self, n: usize, visit: impl Fn(usize, &mut Vec<u32>) + Sync) {
+        let chunks = n.div_ceil(LIST_CHUNK);
+        self.chunks.resize_with(chunks, Vec::new);
+        self.chunk_offsets.resize_with(chunks, Vec::new);
+        self.chunks.par_iter_mut().zip(self.chunk_offsets.par_iter_mut()).enumerate().for_each(
+            |(c, (out, offsets))| {
+                out.clear();
+                offsets.clear();
+                for i in c * LIST_CHUNK..((c + 1) * LIST_CHUNK).min(n) {
+                    visit(i, out);
+                    offsets.push(out.len());
+                }
+            },
+        );
+        self.offsets.clear();
+        self.offsets.push(0);
+        self.indices.clear();
+        for (out, offsets) in self.chunks.iter().zip(&self.chunk_offsets) {
+            let base = self.indices.len();
+            self.indices.extend_from_slice(out);
+            self.offsets.extend(offsets.iter().map(|&o| base + o));
+        }
+    }
+}
+
+/// Refuses a radius that is not positive, or not below half a periodic edge.
+pub fn check_radius<const D: usize>(domain: &Domain<D>, radius: f64) -> Result<(), SearchError> {
+    if !(radius.is_finite() && radius > 0.0) {
+        return Err(SearchError::RadiusNotPositive(radius));
+    }
+    for axis in 0..D {
+        let length = domain.length()[axis];
+        if domain.periodic()[axis] && radius >= 0.5 * length {
+            return Err(SearchError::RadiusTooLarge { radius, max: 0.5 * length, length, axis });
+        }
+    }
+    Ok(())
+}
+
+/// Refuses non-finite positions and positions outside the box on periodic axes.
+pub fn check_positions<const D: usize>(domain: &Domain<D>, positions: &[Vector<D>]) -> Result<(), SearchError> {
+    if positions.len() > u32::MAX as usize {
+        return Err(SearchError::TooManyParticles(positions.len()));
+    }
+    let (min, max, periodic) = (domain.min(), domain.max(), domain.periodic());
+    let bad = positions
+        .par_iter()
+        .position_first(|x| !x.is_finite() || (0..D).any(|k| periodic[k] && !(x[k] >= min[k] && x[k] < max[k])));
+    match bad {
+        None => Ok(()),
+        Some(index) => {
+            let x = positions[index];
+            if !x.is_finite() {
+                return Err(SearchError::NonFinite { index, position: x.0.to_vec() });
+            }
+            let axis = (0..D).find(|&k| periodic[k] && !(x[k] >= min[k] && x[k] < max[k])).unwrap_or(0);
+            Err(SearchError::OutsidePeriodicBox { index, axis, value: x[axis], min: min[axis], max: max[axis] })
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,123 @@
+//! Density by kernel summation, `ρ_i = Σ_j m_j W(|x_i − x_j|, h)`, the particle
+//! itself included (Gingold & Monaghan 1977; Monaghan 1992, eq. 2.7).
+
+use crate::kernels::{Kernel, ScaledKernel};
+use crate::neighbours::NeighbourSearch;
+use rayon::prelude::*;
+
+/// Writes the summation density of every particle into `density` and returns
+/// the number of directed neighbour pairs (the particle itself not counted).
+///
+/// `search` must hold the particles' current positions with radius `h`; `mass`
+/// and `density` have one entry per particle. Runs in parallel over particles;
+/// each particle sums its neighbours in the search's fixed order, so the result
+/// does not depend on the number of threads.
+///
+/// # Panics
+/// If the kernel is not finite at the origin (the viscosity kernel), or the
+/// lengths disagree.
+///
+/// ```
+/// use sph::{kernels::wendland::WendlandC2, neighbours::{Method, NeighbourSearch}, physics::density, setup::BoxSetup};
+/// let (domain, p) = BoxSetup::new(32, 1.0).build::<2>().unwrap();
+/// let h = 4.0 / 32.0;
+/// let mut search = NeighbourSearch::new(Method::Grid, domain, h).unwrap();
+/// search.update(&p.position).unwrap();
+/// let mut rho = vec![0.0; p.len()];
+/// density::summation(WendlandC2, h, &search, &p.mass, &mut rho);
+/// assert!((rho[0] - 1.0).abs() < 2e-3); // a lattice of unit density
+/// ```
+pub fn summation<K: Kernel, const D: usize>(
+    kernel: K,
+    h: f64,
+    search: &NeighbourSearch<D>,
+    mass: &[f64],
+    density: &mut [f64],
+) -> usize {
+    assert!(
+        kernel.is_finite_at_origin(),
+        "the {} kernel has no finite value at r = 0 and cannot estimate densities",
+        kernel.name()
+    );
+    assert_eq!(mass.len(), search.len(), "one mass per particle");
+    assert_eq!(density.len(), search.len(), "one density per particle");
+    let w = ScaledKernel::<K, D>::new(kernel, h);
+    let w0 = w.w(0.0);
+    density
+        .par_iter_mut()
+        .enumerate()
+        .map(|(i, rho)| {
+            let mut sum = mass[i] * w0;
+            let mut count = 0;
+            search.for_each_neighbour(i, |j, _, r| {
+                sum += mass[j] * w.w(r);
+                count += 1;
+            });
+            *rho = sum;
+            count
+        })
+        .sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::domain::Domain;
+    use crate::kernels::KernelKind;
+    use crate::math::Vector;
+    use crate::neighbours::Method;
+    use crate::setup::{Arrangement, BoxSetup};
+
+    /// Independent reference: the double sum over all pairs and periodic images.
+    fn reference<const D: usize>(
+        kernel: KernelKind,
+        h: f64,
+        domain: &Domain<D>,
+        x: &[Vector<D>],
+        m: &[f64],
+    ) -> Vec<f64> {
+        x.iter()
+            .map(|&xi| x.iter().zip(m).map(|(&xj, &mj)| mj * kernel.w::<D>(domain.separation(xi, xj).norm(), h)).sum())
+            .collect()
+    }
+
+    #[test]
+    fn summation_matches_the_double_sum() {
+        let setup = BoxSetup::new(12, 1.0).with_arrangement(Arrangement::Perturbed { sigma: 0.3, seed: 9 });
+        let (domain, p) = setup.build::<3>().unwrap();
+        for kernel in [KernelKind::Cubic, KernelKind::WendlandC6, KernelKind::Spiky] {
+            let h = 0.21;
+            let mut search = NeighbourSearch::new(Method::Grid, domain, h).unwrap();
+            search.update(&p.position).unwrap();
+            let mut rho = vec![0.0; p.len()];
+            let pairs = kernel.visit(Visit { h, search: &search, mass: &p.mass, rho: &mut rho });
+            let expect = reference(kernel, h, &domain, &p.position, &p.mass);
+            for i in 0..p.len() {
+                assert!((rho[i] / expect[i] - 1.0).abs() < 1e-12, "{kernel}: {} vs {}", rho[i], expect[i]);
+            }
+            assert!(pairs > 0);
+        }
+    }
+
+    struct Visit<'a, const D: usize> {
+        h: f64,
+        search: &'a NeighbourSearch<D>,
+        mass: &'a [f64],
+        rho: &'a mut [f64],
+    }
+    impl<const D: usize> crate::kernels::KernelVisitor for Visit<'_, D> {
+        type Output = usize;
+        fn visit<K: Kernel>(self, kernel: K) -> usize {
+            summation(kernel, self.h, self.search, self.mass, self.rho)
+        }
+    }
+
+    #[test]
+    #[should_panic(expected = "no finite value")]
+    fn viscosity_kernel_is_refused() {
+        let (domain, p) = BoxSetup::new(4, 1.0).build::<2>().unwrap();
+        let mut search = NeighbourSearch::new(Method::Grid, domain, 0.3).unwrap();
+        search.update(&p.position).unwrap();
+        summation(crate::kernels::muller::Viscosity, 0.3, &search, &p.mass, &mut vec![0.0; p.len()]);
+    }
+}

@@ -1,0 +1,394 @@
+//! PNG figures: line charts (linear or log axes) and particles coloured by a
+//! value with a colour bar.
+//!
+//! The font (DejaVu Sans) is embedded, so figures render the same on a machine
+//! without system fonts. Files are written to a temporary name and renamed.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::Path;
+use std::sync::Once;
+use thiserror::Error;
+
+/// A figure that cannot be drawn or written.
+#[derive(Debug, Error)]
+#[error("cannot draw {path}: {message}")]
+pub struct PlotError {
+    /// The file.
+    pub path: String,
+    /// What went wrong.
+    pub message: String,
+}
+
+/// How a series is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SeriesStyle {
+    /// A line through the points, with small markers.
+    Line,
+    /// Markers only (measurements).
+    Markers,
+}
+
+/// One labelled series of a line chart.
+#[derive(Clone, Debug)]
+pub struct Series {
+    /// The legend entry.
+    pub label: String,
+    /// The points `(x, y)`.
+    pub points: Vec<(f64, f64)>,
+    /// How it is drawn.
+    pub style: SeriesStyle,
+}
+
+/// A chart of one or more series.
+#[derive(Clone, Debug)]
+pub struct LineChart {
+    /// The title above the chart.
+    pub title: String,
+    /// The x-axis label, with its unit.
+    pub x_label: String,
+    /// The y-axis label, with its unit.
+    pub y_label: String,
+    /// Logarithmic x axis.
+    pub log_x: bool,
+    /// Logarithmic y axis.
+    pub log_y: bool,
+    /// The series.
+    pub series: Vec<Series>,
+}
+
+/// Particles drawn as dots coloured by a value, with a colour bar.
+#[derive(Clone, Debug)]
+pub struct ColourPlot {
+    /// The title above the plot.
+    pub title: String,
+    /// The x-axis label, with its unit.
+    pub x_label: String,
+    /// The y-axis label, with its unit.
+    pub y_label: String,
+    /// The colour-bar label, with its unit.
+    pub colour_label: String,
+    /// The points `(x, y, value)`.
+    pub points: Vec<(f64, f64, f64)>,
+    /// The x range shown.
+    pub x_range: (f64, f64),
+    /// The y range shown.
+    pub y_range: (f64, f64),
+    /// The colour range; `None` takes the values' range.
+    pub value_range: Option<(f64, f64)>,
+}
+
+const SIZE: (u32, u32) = (1000, 750);
+const FONT: &str = "sans-serif";
+
+fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        // The embedded font is valid; a failure here is a packaging bug.
+        plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular())
+            .unwrap_or_else(|_| panic!("the embedded DejaVu Sans font does not load"));
+    });
+}
+
+/// Draws into a temporary PNG next to `path`, then renames it into place.
+fn render(
+    path: &Path,
+    size: (u32, u32),
+    draw: impl FnOnce(&DrawingArea<BitMapBackend, Shift>) -> Result<(), String>,
+) -> Result<(), PlotError> {
+    register_font();
+    let error = |message: String| PlotError { path: path.display().to_string(), message };
+    let name = path.file_name().ok_or_else(|| error("no file name".into()))?.to_string_lossy().to_string();
+    let temporary = path.with_file_name(format!(".{name}.tmp-{}.png", std::process::id()));
+    let result = (|| {
+        let root = BitMapBackend::new(&temporary, size).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        draw(&root)?;
+        root.present().map_err(|e| e.to_string())?;
+        drop(root);
+        std::fs::rename(&temporary, path).map_err(|e| e.to_string())
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&temporary);
+    }
+    result.map_err(error)
+}
+
+/// A range that contains every value, padded; on a log axis, positive values only.
+fn axis_range(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite() && (!log || *v > 0.0))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    if !lo.is_finite() {
+        return if log { (0.1, 10.0) } else { (0.0, 1.0) };
+    }
+    if log {
+        let (a, b) = (lo.log10().floor(), hi.log10().ceil());
+        let b = if b <= a { a + 1.0 } else { b };
+        (10f64.powf(a), 10f64.powf(b))
+    } else {
+        let pad = if hi > lo { 0.05 * (hi - lo) } else { 0.5 * lo.abs().max(1.0) };
+        (lo - pad, hi + pad)
+    }
+}
+
+/// A tick label for `v` on an axis spanning `span` (log axes: decades).
+fn tick_label(v: f64, log: bool, span: f64) -> String {
+    if log {
+        let e = v.log10();
+        if (e - e.round()).abs() < 1e-6 {
+            let e = e.round() as i32;
+            return if (-3..=3).contains(&e) { format!("{}", 10f64.powi(e)) } else { format!("1e{e}") };
+        }
+        return format!("{:.2e}", v).replace(".00e", "e").replace("e0", "");
+    }
+    if v == 0.0 {
+        return "0".into();
+    }
+    let magnitude = v.abs().max(span.abs());
+    if !(1e-3..1e5).contains(&magnitude) {
+        let digits = ((magnitude / span.abs().max(f64::MIN_POSITIVE)).log10().ceil().max(0.0) as usize + 1).min(15);
+        return format!("{v:.digits$e}");
+    }
+    let decimals = (2.0 - span.abs().max(f64::MIN_POSITIVE).log10().floor()).clamp(0.0, 15.0) as usize;
+    format!("{v:.decimals$}")
+}
+
+/// The colour of series `k`.
+fn series_colour(k: usize) -> RGBColor {
+    const PALETTE: [RGBColor; 8] = [
+        RGBColor(31, 119, 180),
+        RGBColor(214, 39, 40),
+        RGBColor(44, 160, 44),
+        RGBColor(148, 103, 189),
+        RGBColor(255, 127, 14),
+        RGBColor(140, 86, 75),
+        RGBColor(227, 119, 194),
+        RGBColor(23, 190, 207),
+    ];
+    PALETTE[k % PALETTE.len()]
+}
+
+/// The viridis colour map at `t ∈ [0, 1]`.
+pub fn viridis(t: f64) -> RGBColor {
+    const ANCHORS: [(u8, u8, u8); 9] = [
+        (68, 1, 84),
+        (71, 44, 122),
+        (59, 81, 139),
+        (44, 113, 142),
+        (33, 144, 141),
+        (39, 173, 129),
+        (92, 200, 99),
+        (170, 220, 50),
+        (253, 231, 37),
+    ];
+    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
+    let x = t * (ANCHORS.len() - 1) as f64;
+    let k = (x.floor() as usize).min(ANCHORS.len() - 2);
+    let f = x - k as f64;
+    let mix = |a: u8, b: u8| (a as f64 + f * (b as f64 - a as f64)).round() as u8;
+    let (a, b) = (ANCHORS[k], ANCHORS[k + 1]);
+    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+}
+
+macro_rules! draw_line_chart {
+    ($root:expr, $chart:expr, $x:expr, $y:expr, $x_span:expr, $y_span:expr) => {{
+        let c = $chart;
+        let mut ctx = ChartBuilder::on($root)
+            .caption(&c.title, (FONT, 28))
+            .margin(20)
+            .x_label_area_size(60)
+            .y_label_area_size(90)
+            .build_cartesian_2d($x, $y)
+            .map_err(|e| e.to_string())?;
+        let (x_span, y_span) = ($x_span, $y_span);
+        ctx.configure_mesh()
+            .x_desc(c.x_label.as_str())
+            .y_desc(c.y_label.as_str())
+            .x_label_formatter(&|v| tick_label(*v, c.log_x, x_span))
+            .y_label_formatter(&|v| tick_label(*v, c.log_y, y_span))
+            .label_style((FONT, 18))
+            .axis_desc_style((FONT, 22))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        for (k, s) in c.series.iter().enumerate() {
+            let colour = series_colour(k);
+            let points: Vec<(f64, f64)> = s
+                .points
+                .iter()
+                .copied()
+                .filter(|&(x, y)| x.is_finite() && y.is_finite() && (!c.log_x || x > 0.0) && (!c.log_y || y > 0.0))
+                .collect();
+            let annotated = match s.style {
+                SeriesStyle::Line => {
+                    ctx.draw_series(PointSeries::of_element(points.clone(), 3, colour.filled(), &|p, size, st| {
+                        EmptyElement::at(p) + Circle::new((0, 0), size, st)
+                    }))
+                    .map_err(|e| e.to_string())?;
+                    ctx.draw_series(LineSeries::new(points, colour.stroke_width(2))).map_err(|e| e.to_string())?
+                }
+                SeriesStyle::Markers => ctx
+                    .draw_series(PointSeries::of_element(points, 6, colour.stroke_width(2), &|p, size, st| {
+                        EmptyElement::at(p) + Cross::new((0, 0), size, st)
+                    }))
+                    .map_err(|e| e.to_string())?,
+            };
+            annotated
+                .label(s.label.as_str())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(3)));
+        }
+        ctx.configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font((FONT, 18))
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(|e| e.to_string())?;
+        Ok(())
+    }};
+}
+
+/// Draws a line chart to the PNG `path`.
+pub fn line_chart(path: &Path, chart: &LineChart) -> Result<(), PlotError> {
+    let xs = || chart.series.iter().flat_map(|s| s.points.iter().map(|p| p.0));
+    let ys = || chart.series.iter().flat_map(|s| s.points.iter().map(|p| p.1));
+    let (x0, x1) = axis_range(xs(), chart.log_x);
+    let (y0, y1) = axis_range(ys(), chart.log_y);
+    let (xs, ys) = (x1 - x0, y1 - y0);
+    render(path, SIZE, |root| match (chart.log_x, chart.log_y) {
+        (true, true) => draw_line_chart!(root, chart, (x0..x1).log_scale(), (y0..y1).log_scale(), xs, ys),
+        (true, false) => draw_line_chart!(root, chart, (x0..x1).log_scale(), y0..y1, xs, ys),
+        (false, true) => draw_line_chart!(root, chart, x0..x1, (y0..y1).log_scale(), xs, ys),
+        (false, false) => draw_line_chart!(root, chart, x0..x1, y0..y1, xs, ys),
+    })
+}
+
+/// Draws particles coloured by value, with a colour bar, to the PNG `path`.
+pub fn colour_plot(path: &Path, plot: &ColourPlot) -> Result<(), PlotError> {
+    let (v0, v1) = plot.value_range.unwrap_or_else(|| {
+        plot.points
+            .iter()
+            .map(|p| p.2)
+            .filter(|v| v.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)))
+    });
+    // A range narrower than round-off would paint rounding noise as structure:
+    // widen it to at least 1e-9 of the values' magnitude.
+    let min_width = 1e-9 * v0.abs().max(v1.abs()).max(f64::MIN_POSITIVE);
+    let (v0, v1) = if !v0.is_finite() {
+        (0.0, 1.0)
+    } else if v1 - v0 >= min_width {
+        (v0, v1)
+    } else {
+        let mid = 0.5 * (v0 + v1);
+        (mid - 0.5 * min_width, mid + 0.5 * min_width)
+    };
+    let v_span = v1 - v0;
+    let (x_span, y_span) = (plot.x_range.1 - plot.x_range.0, plot.y_range.1 - plot.y_range.0);
+    // Keep the plot's aspect ratio close to the data's.
+    let aspect = ((plot.y_range.1 - plot.y_range.0) / (plot.x_range.1 - plot.x_range.0)).clamp(0.25, 2.0);
+    let width = 1060u32;
+    let height = ((width as f64 - 260.0) * aspect + 140.0).round().clamp(400.0, 1600.0) as u32;
+    let n = plot.points.len().max(1) as f64;
+    let radius = ((width as f64 - 200.0) / n.sqrt() / 2.0).clamp(1.0, 8.0).round() as i32;
+    render(path, (width, height), |root| {
+        let (main, bar) = root.split_horizontally(width - 230);
+        let mut ctx = ChartBuilder::on(&main)
+            .caption(&plot.title, (FONT, 26))
+            .margin(20)
+            .x_label_area_size(55)
+            .y_label_area_size(75)
+            .build_cartesian_2d(plot.x_range.0..plot.x_range.1, plot.y_range.0..plot.y_range.1)
+            .map_err(|e| e.to_string())?;
+        ctx.configure_mesh()
+            .disable_mesh()
+            .x_desc(plot.x_label.as_str())
+            .y_desc(plot.y_label.as_str())
+            .x_label_formatter(&|v| tick_label(*v, false, x_span))
+            .y_label_formatter(&|v| tick_label(*v, false, y_span))
+            .label_style((FONT, 18))
+            .axis_desc_style((FONT, 22))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        ctx.draw_series(
+            plot.points.iter().map(|&(x, y, v)| Circle::new((x, y), radius, viridis((v - v0) / (v1 - v0)).filled())),
+        )
+        .map_err(|e| e.to_string())?;
+        let mut bar_ctx = ChartBuilder::on(&bar)
+            .margin_top(60)
+            .margin_bottom(75)
+            .margin_right(10)
+            .y_label_area_size(160)
+            .build_cartesian_2d(0.0..1.0, v0..v1)
+            .map_err(|e| e.to_string())?;
+        bar_ctx
+            .configure_mesh()
+            .disable_mesh()
+            .disable_x_axis()
+            .y_desc(plot.colour_label.as_str())
+            .y_label_formatter(&|v| tick_label(*v, false, v_span))
+            .label_style((FONT, 16))
+            .axis_desc_style((FONT, 20))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        let steps = 200;
+        bar_ctx
+            .draw_series((0..steps).map(|k| {
+                let a = v0 + (v1 - v0) * k as f64 / steps as f64;
+                let b = v0 + (v1 - v0) * (k + 1) as f64 / steps as f64;
+                Rectangle::new([(0.0, a), (1.0, b)], viridis((k as f64 + 0.5) / steps as f64).filled())
+            }))
+            .map_err(|e| e.to_string())?;
+        Ok(())
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn figures_are_written_as_png() {
+        let dir = tempfile::tempdir().unwrap();
+        let chart = LineChart {
+            title: "test".into(),
+            x_label: "x [m]".into(),
+            y_label: "y [m]".into(),
+            log_x: true,
+            log_y: true,
+            series: vec![
+                Series {
+                    label: "a".into(),
+                    points: vec![(1.0, 1.0), (10.0, 0.1), (100.0, 0.0)],
+                    style: SeriesStyle::Line,
+                },
+                Series { label: "b".into(), points: vec![(2.0, 0.5)], style: SeriesStyle::Markers },
+            ],
+        };
+        let path = dir.path().join("chart.png");
+        line_chart(&path, &chart).unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        assert_eq!(&bytes[1..4], b"PNG");
+        let plot = ColourPlot {
+            title: "t".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            colour_label: "v".into(),
+            points: vec![(0.1, 0.1, 1.0), (0.5, 0.5, 2.0)],
+            x_range: (0.0, 1.0),
+            y_range: (0.0, 1.0),
+            value_range: None,
+        };
+        colour_plot(&dir.path().join("map.png"), &plot).unwrap();
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2, "no temporaries left");
+        assert!(line_chart(&dir.path().join("missing/x.png"), &chart).is_err());
+    }
+
+    #[test]
+    fn viridis_runs_from_purple_to_yellow() {
+        assert_eq!(viridis(0.0), RGBColor(68, 1, 84));
+        assert_eq!(viridis(1.0), RGBColor(253, 231, 37));
+        assert_eq!(viridis(f64::NAN), viridis(0.0));
+        assert_eq!(axis_range([1.5, 30.0].into_iter(), true), (1.0, 100.0));
+    }
+}
