@@ -1,5 +1,6 @@
 //! Command-line parsing and the subcommands.
 
+mod bench;
 mod density;
 mod progress;
 
@@ -21,6 +22,9 @@ pub struct Cli {
 enum Command {
     /// Kernel-summation densities over a sweep of support radii (the report's study).
     Density(density::Args),
+    /// Benchmarks: `sph bench neighbours`, `sph bench density`.
+    #[command(subcommand)]
+    Bench(bench::Bench),
 }
 
 /// Runs the parsed command line.
@@ -30,6 +34,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     }
     match cli.command {
         Command::Density(args) => density::run(args),
+        Command::Bench(b) => bench::run(b),
     }
 }
 

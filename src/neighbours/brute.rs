@@ -31,7 +31,7 @@ impl<const D: usize> Brute<D> {
 }
 
 impl<const D: usize> SearchMethod<D> for Brute<D> {
-    fn rebuild(&mut self, positions: &[Vector<D>], domain: &Domain<D>, radius: f64) {
+    fn rebuild(&mut self, positions: &[Vector<D>], _bounds: (Vector<D>, Vector<D>), domain: &Domain<D>, radius: f64) {
         self.positions.clear();
         self.positions.extend_from_slice(positions);
         self.domain = Some(*domain);
@@ -44,5 +44,14 @@ impl<const D: usize> SearchMethod<D> for Brute<D> {
 
     fn for_each_within<F: FnMut(usize, Vector<D>, f64)>(&self, x: Vector<D>, f: F) {
         self.scan(x, None, f);
+    }
+
+    fn len(&self) -> usize {
+        self.positions.len()
+    }
+
+    fn spatial_order(&self) -> Vec<usize> {
+        let Some(domain) = &self.domain else { return Vec::new() };
+        super::morton_order(&self.positions, domain, self.radius_squared.sqrt())
     }
 }

@@ -1,286 +1,301 @@
-//! A uniform cell list: the box is cut into cells at least `h` wide, particles
-//! are sorted by cell with a counting sort, and each particle tests the
-//! particles of its own and the adjacent cells.
+//! A uniform cell list, the fastest method here.
 //!
-//! Cells are numbered with x varying fastest, so the three adjacent cells along
-//! x are one contiguous run of sorted particles: a 3D query scans 9 runs, not 27
-//! cells.
+//! Design:
+//! - cells a hair wider than `h` over the box (the particles' bounding box on
+//!   open axes), numbered along a z-order (Morton) curve;
+//! - particles sorted by cell code with a parallel radix sort, their positions
+//!   copied in that order, one array per axis;
+//! - a dense table `cell_start[code]` (the code space is at most 2^D times the
+//!   number of cells), so a cell's particles are one contiguous slice;
+//! - a query merges its ≤ 3^D adjacent cells into maximal contiguous runs of
+//!   slots (neighbouring codes, empty cells in between) and tests each run with
+//!   the shared exact filter, eight candidates per AVX-512 instruction;
+//! - lists are filled cell by cell, in parallel over fixed chunks, so each
+//!   cell's runs are computed once for all its particles.
+//!
+//! Particles stored in the same z-order ([`spatial_order`]) make the search's
+//! slots the particles' own indices, and neighbours near in space near in memory.
+//!
+//! [`spatial_order`]: super::NeighbourSearch::spatial_order
 
 use super::SearchMethod;
-use super::scan::{Run, filter_run};
+use super::cells::CellGrid;
+use super::filter::{CellQuery, Isa, Run, SLACK, Soa, filter_cell, filter_run};
+use super::lists::{CHUNK_ROWS, NeighbourLists};
+use super::sort::RadixSorter;
 use crate::domain::Domain;
 use crate::math::Vector;
 use rayon::prelude::*;
-use std::ops::Range;
 
-/// Most cells per particle on open axes, before cells are widened to bound memory.
-const MAX_CELLS_PER_PARTICLE: usize = 4;
+/// The most runs a query can have (one per adjacent cell).
+const MAX_RUNS: usize = 27;
 
-/// Up to two intervals of adjacent cells along one axis, each with its periodic
-/// shift (`None`: take the minimum image).
-type Adjacent = [Option<(Range<usize>, Option<f64>)>; 2];
-
-/// The cell geometry: origin, cell size and counts per axis.
-#[derive(Clone, Copy, Debug)]
-struct Cells<const D: usize> {
-    origin: Vector<D>,
-    inverse_size: Vector<D>,
-    dims: [usize; D],
-    periodic: [bool; D],
+/// Uniform cell-list search.
+#[derive(Clone, Debug)]
+pub struct Grid<const D: usize> {
+    isa: Isa,
+    geometry: Option<(CellGrid<D>, Domain<D>)>,
+    radius: f64,
+    radius_squared: f64,
+    /// `cell_start[code]..cell_start[code + 1]` are the slots of cell `code`.
+    cell_start: Vec<u32>,
+    /// Positions in slot order.
+    soa: Soa<D>,
+    /// Slot → particle index.
+    order: Vec<u32>,
+    /// Particle index → slot.
+    slot: Vec<u32>,
+    /// Cell code per slot.
+    slot_code: Vec<u32>,
+    /// Whether slot `s` is particle `s` for every `s`.
+    identity: bool,
+    keys: Vec<u32>,
+    sorter: RadixSorter,
 }
 
-impl<const D: usize> Cells<D> {
-    /// Cells at least `radius` wide covering `positions` (open axes) or the box (periodic axes).
-    fn new(positions: &[Vector<D>], domain: &Domain<D>, radius: f64) -> Self {
-        let periodic = domain.periodic();
-        let (mut lo, mut hi) = (domain.min(), domain.max());
-        if (0..D).any(|k| !periodic[k]) && !positions.is_empty() {
-            let (blo, bhi) = bounding_box(positions);
-            for k in 0..D {
-                if !periodic[k] {
-                    lo[k] = blo[k];
-                    hi[k] = bhi[k];
-                }
-            }
-        }
-        // A hair wider than the radius, so that a rounding error in a cell index
-        // (within ~1e-10 cells of a face) can never separate a pair by two cells.
-        let radius = radius * (1.0 + 1e-9);
-        let mut size = Vector::splat(radius);
-        let mut dims = [1usize; D];
-        let limit = (MAX_CELLS_PER_PARTICLE * positions.len()).max(4096);
-        loop {
-            for k in 0..D {
-                let extent = hi[k] - lo[k];
-                if periodic[k] {
-                    // Whole cells of at least `radius`: the periodic image of a cell boundary is a cell boundary.
-                    dims[k] = ((extent / radius).floor() as usize).max(1);
-                    size[k] = extent / dims[k] as f64;
-                } else {
-                    dims[k] = (extent / size[k]).floor() as usize + 1;
-                }
-            }
-            let total = dims.iter().try_fold(1usize, |a, &d| a.checked_mul(d));
-            match total {
-                Some(t) if t <= limit => break,
-                // Widen the open-axis cells: still correct (cells ≥ h), just more candidates.
-                _ if (0..D).any(|k| !periodic[k]) => {
-                    for k in 0..D {
-                        if !periodic[k] {
-                            size[k] *= 2.0;
-                        }
-                    }
-                }
-                _ => break,
-            }
-        }
-        Self { origin: lo, inverse_size: size.map(|s| 1.0 / s), dims, periodic }
-    }
-
-    fn count(&self) -> usize {
-        self.dims.iter().product()
-    }
-
-    /// The cell coordinates of a point (clamped into the grid).
-    #[inline]
-    fn coords(&self, x: Vector<D>) -> [usize; D] {
-        std::array::from_fn(|k| {
-            let c = ((x[k] - self.origin[k]) * self.inverse_size[k]).floor();
-            if c <= 0.0 { 0 } else { (c as usize).min(self.dims[k] - 1) }
-        })
-    }
-
-    #[inline]
-    fn flat(&self, coords: [usize; D]) -> usize {
-        let mut index = 0;
-        for k in (0..D).rev() {
-            index = index * self.dims[k] + coords[k];
-        }
-        index
-    }
-
-    /// The cells adjacent to `c` along axis `k` (itself included, each once), as
-    /// at most two intervals with the periodic shift of each: `+L` for cells
-    /// reached across the upper face, `−L` across the lower one. `None` as the
-    /// shift marks a periodic axis of fewer than four cells, where the whole row
-    /// is adjacent and the minimum image decides.
-    #[inline]
-    fn adjacent(&self, k: usize, c: usize, length: f64) -> Adjacent {
-        let d = self.dims[k];
-        if self.periodic[k] {
-            if d <= 3 {
-                [Some((0..d, None)), None]
-            } else if c == 0 {
-                [Some((d - 1..d, Some(-length))), Some((0..2, Some(0.0)))]
-            } else if c == d - 1 {
-                [Some((d - 2..d, Some(0.0))), Some((0..1, Some(length)))]
-            } else {
-                [Some((c - 1..c + 2, Some(0.0))), None]
-            }
-        } else {
-            [Some((c.saturating_sub(1)..(c + 2).min(d), Some(0.0))), None]
-        }
-    }
-
-    /// The runs of sorted slots adjacent to the cell `home`: one per row of cells
-    /// along x (split where a periodic x row wraps). At most `2 · 3^(D−1)`.
-    #[inline]
-    fn runs(&self, home: [usize; D], length: Vector<D>, cell_start: &[u32], out: &mut RunList<D>) {
-        out.len = 0;
-        let axes: [Adjacent; D] = std::array::from_fn(|k| self.adjacent(k, home[k], length[k]));
-        // Walk the rows (every combination of the other axes' adjacent cells).
-        let mut coords = [0usize; D];
-        let mut shift = Vector::<D>::zeros();
-        let mut minimum_image = false;
-        self.walk_rows(&axes, D - 1, &mut coords, &mut shift, &mut minimum_image, cell_start, out);
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    #[inline]
-    fn walk_rows(
-        &self,
-        axes: &[Adjacent; D],
-        k: usize,
-        coords: &mut [usize; D],
-        shift: &mut Vector<D>,
-        minimum_image: &mut bool,
-        cell_start: &[u32],
-        out: &mut RunList<D>,
-    ) {
-        if k == 0 {
-            for (range, s) in axes[0].iter().flatten() {
-                coords[0] = range.start;
-                let first = self.flat(*coords);
-                shift[0] = s.unwrap_or(0.0);
-                out.push(Run {
-                    begin: cell_start[first],
-                    end: cell_start[first + range.len()],
-                    shift: *shift,
-                    minimum_image: *minimum_image || s.is_none(),
-                });
-            }
-            return;
-        }
-        let outer = *minimum_image;
-        for (range, s) in axes[k].iter().flatten() {
-            for c in range.clone() {
-                coords[k] = c;
-                // A wrapped interval of one cell carries the shift; the others none.
-                shift[k] = match s {
-                    Some(l) if range.len() == 1 => *l,
-                    _ => 0.0,
-                };
-                *minimum_image = outer || s.is_none();
-                self.walk_rows(axes, k - 1, coords, shift, minimum_image, cell_start, out);
-            }
-        }
-        *minimum_image = outer;
+impl<const D: usize> Default for Grid<D> {
+    fn default() -> Self {
+        Self::with_isa(Isa::detect())
     }
 }
 
 /// The runs of one query, on the stack.
-pub(crate) struct RunList<const D: usize> {
-    runs: [Run<D>; 18],
+struct Runs<const D: usize> {
+    runs: [Run<D>; MAX_RUNS],
     len: usize,
 }
 
-impl<const D: usize> RunList<D> {
+impl<const D: usize> Runs<D> {
     fn new() -> Self {
-        Self { runs: [Run { begin: 0, end: 0, shift: Vector::zeros(), minimum_image: false }; 18], len: 0 }
+        Self { runs: [Run { begin: 0, end: 0, shift: Vector::zeros(), minimum_image: false }; MAX_RUNS], len: 0 }
     }
-    #[inline]
-    fn push(&mut self, run: Run<D>) {
-        if run.end > run.begin {
-            self.runs[self.len] = run;
-            self.len += 1;
-        }
-    }
+
     fn as_slice(&self) -> &[Run<D>] {
         &self.runs[..self.len]
     }
 }
 
-/// The component-wise bounding box of non-empty `positions`.
-fn bounding_box<const D: usize>(positions: &[Vector<D>]) -> (Vector<D>, Vector<D>) {
-    positions
-        .par_iter()
-        .fold(
-            || (Vector::splat(f64::INFINITY), Vector::splat(f64::NEG_INFINITY)),
-            |(lo, hi), x| (Vector::from_fn(|k| lo[k].min(x[k])), Vector::from_fn(|k| hi[k].max(x[k]))),
-        )
-        .reduce(
-            || (Vector::splat(f64::INFINITY), Vector::splat(f64::NEG_INFINITY)),
-            |(a, b), (c, d)| (Vector::from_fn(|k| a[k].min(c[k])), Vector::from_fn(|k| b[k].max(d[k]))),
-        )
-}
-
-/// Uniform cell-list search.
-#[derive(Clone, Debug, Default)]
-pub struct Grid<const D: usize> {
-    geometry: Option<(Cells<D>, Domain<D>)>,
-    radius_squared: f64,
-    /// `cell_start[c]..cell_start[c + 1]` are the sorted slots of cell `c`.
-    cell_start: Vec<u32>,
-    /// Positions in cell order.
-    sorted: Vec<Vector<D>>,
-    /// Slot → particle index.
-    order: Vec<u32>,
-    /// Particle index → slot.
-    slot: Vec<u32>,
-    /// Scratch: each particle's cell.
-    cell_of: Vec<u32>,
-}
-
 impl<const D: usize> Grid<D> {
-    /// Visits every slot adjacent to `x`'s cell within the radius, except `skip`.
+    /// A grid whose filter uses `isa`.
+    pub(crate) fn with_isa(isa: Isa) -> Self {
+        Self {
+            isa,
+            geometry: None,
+            radius: 0.0,
+            radius_squared: 0.0,
+            cell_start: Vec::new(),
+            soa: Soa::default(),
+            order: Vec::new(),
+            slot: Vec::new(),
+            slot_code: Vec::new(),
+            identity: true,
+            keys: Vec::new(),
+            sorter: RadixSorter::default(),
+        }
+    }
+
+    /// Re-sorts after the particles moved, when the cells are the same as last
+    /// time: only the particles that changed cell are moved (sorted among
+    /// themselves and merged back), the rest keep their order. The result is the
+    /// same as a full sort, by cell code and then particle index. Returns false
+    /// (and does nothing) when too many particles moved for this to pay.
+    fn resort_incrementally(&mut self, positions: &[Vector<D>], cells: &CellGrid<D>) -> bool {
+        let n = positions.len();
+        self.keys.clear();
+        self.keys.par_extend(self.order.par_iter().map(|&i| cells.code_of(positions[i as usize])));
+        let moved = self.keys.par_iter().zip(&self.slot_code).filter(|(a, b)| a != b).count();
+        if moved == 0 {
+            return true;
+        }
+        if moved > n / 8 {
+            return false;
+        }
+        let key = |code: u32, i: u32| (code as u64) << 32 | i as u64;
+        let mut movers: Vec<u64> = Vec::with_capacity(moved);
+        let mut stayers: Vec<u64> = Vec::with_capacity(n - moved);
+        for ((&code, &old), &i) in self.keys.iter().zip(&self.slot_code).zip(&self.order) {
+            if code == old { stayers.push(key(code, i)) } else { movers.push(key(code, i)) }
+        }
+        movers.sort_unstable();
+        // Merge the two sorted sequences.
+        let (mut a, mut b) = (0, 0);
+        for s in 0..n {
+            let take_stayer = b == movers.len() || (a < stayers.len() && stayers[a] < movers[b]);
+            let k = if take_stayer {
+                a += 1;
+                stayers[a - 1]
+            } else {
+                b += 1;
+                movers[b - 1]
+            };
+            self.slot_code[s] = (k >> 32) as u32;
+            self.order[s] = k as u32;
+        }
+        true
+    }
+
+    /// The runs of slots adjacent to the cell at `home`, merged where contiguous.
+    #[inline]
+    fn runs(&self, cells: &CellGrid<D>, home: [usize; D], out: &mut Runs<D>) {
+        let mut adjacent = [(0u32, Vector::<D>::zeros(), false); MAX_RUNS];
+        // Sort keys: the code above, the entry's index in the low five bits.
+        let mut keys = [0u64; MAX_RUNS];
+        let mut n = 0;
+        cells.for_each_adjacent(home, |code, shift, minimum_image| {
+            adjacent[n] = (code, shift, minimum_image);
+            keys[n] = (code as u64) << 5 | n as u64;
+            n += 1;
+        });
+        let keys = &mut keys[..n];
+        keys.sort_unstable();
+        out.len = 0;
+        for &key in keys.iter() {
+            let (code, shift, minimum_image) = adjacent[(key & 31) as usize];
+            let (begin, end) = (self.cell_start[code as usize], self.cell_start[code as usize + 1]);
+            if begin == end {
+                continue;
+            }
+            if let Some(last) = out.len.checked_sub(1).map(|l| &mut out.runs[l])
+                && last.end == begin
+                && last.shift == shift
+                && last.minimum_image == minimum_image
+            {
+                last.end = end;
+                continue;
+            }
+            out.runs[out.len] = Run { begin, end, shift, minimum_image };
+            out.len += 1;
+        }
+    }
+
+    /// Calls `f(slot, r_ij, r²)` for every slot within the radius of `x`, except `skip`.
     #[inline]
     fn scan(&self, x: Vector<D>, skip: u32, mut f: impl FnMut(usize, Vector<D>, f64)) {
         let Some((cells, domain)) = &self.geometry else { return };
-        let mut runs = RunList::new();
-        cells.runs(cells.coords(x), domain.length(), &self.cell_start, &mut runs);
-        let mut visit = |s: usize, r_ij: Vector<D>, r2: f64| f(self.order[s] as usize, r_ij, r2.sqrt());
+        let mut runs = Runs::new();
+        self.runs(cells, cells.coords(x), &mut runs);
+        const BLOCK: u32 = 64;
+        let mut accepted = [0u32; BLOCK as usize + SLACK];
         for run in runs.as_slice() {
-            filter_run(x, &self.sorted, run, domain, self.radius_squared, skip, &mut visit);
+            let mut start = run.begin;
+            while start < run.end {
+                let part = Run { begin: start, end: (start + BLOCK).min(run.end), ..*run };
+                // SAFETY: `accepted` holds BLOCK + SLACK ≥ part.len() + SLACK slots.
+                let count = unsafe {
+                    filter_run(self.isa, x, &self.soa, &part, domain, self.radius_squared, skip, accepted.as_mut_ptr())
+                };
+                for &s in &accepted[..count] {
+                    let r_ij = self.soa.separation(x, s as usize, run, domain);
+                    f(s as usize, r_ij, r_ij.norm_squared());
+                }
+                start = part.end;
+            }
         }
+    }
+}
+
+/// A slice written at disjoint positions by several threads.
+#[derive(Clone, Copy)]
+struct Shared(*mut u32);
+// SAFETY: used only where every position is written by exactly one thread.
+unsafe impl Send for Shared {}
+unsafe impl Sync for Shared {}
+
+impl Shared {
+    /// The element `i` (taking `self` whole keeps closures capturing the wrapper).
+    #[inline(always)]
+    fn at(&self, i: usize) -> *mut u32 {
+        // SAFETY (of the callers): i is within the slice.
+        self.0.wrapping_add(i)
     }
 }
 
 impl<const D: usize> SearchMethod<D> for Grid<D> {
-    fn rebuild(&mut self, positions: &[Vector<D>], domain: &Domain<D>, radius: f64) {
-        let cells = Cells::new(positions, domain, radius);
+    fn rebuild(&mut self, positions: &[Vector<D>], bounds: (Vector<D>, Vector<D>), domain: &Domain<D>, radius: f64) {
         let n = positions.len();
-        self.cell_of.clear();
-        self.cell_of.par_extend(positions.par_iter().map(|&x| cells.flat(cells.coords(x)) as u32));
-        // Counting sort by cell, stable in particle index.
-        self.cell_start.clear();
-        self.cell_start.resize(cells.count() + 1, 0);
-        for &c in &self.cell_of {
-            self.cell_start[c as usize + 1] += 1;
+        let cells = CellGrid::new(n, bounds, domain, radius);
+        let codes = cells.code_space();
+        let same_cells =
+            self.order.len() == n && self.geometry.as_ref().is_some_and(|(c, d)| *c == cells && d == domain);
+        if !(same_cells && self.resort_incrementally(positions, &cells)) {
+            self.keys.clear();
+            self.keys.par_extend(positions.par_iter().map(|&x| cells.code_of(x)));
+            let sorted = self.sorter.sort(&self.keys, (codes - 1) as u32, &mut self.order);
+            self.slot_code.clear();
+            self.slot_code.extend_from_slice(sorted);
         }
-        for c in 0..cells.count() {
-            self.cell_start[c + 1] += self.cell_start[c];
-        }
-        self.order.resize(n, 0);
+        // Inverse permutation.
         self.slot.resize(n, 0);
-        let mut next: Vec<u32> = self.cell_start[..cells.count()].to_vec();
-        for (i, &c) in self.cell_of.iter().enumerate() {
-            let s = &mut next[c as usize];
-            self.order[*s as usize] = i as u32;
-            self.slot[i] = *s;
-            *s += 1;
-        }
-        self.sorted.clear();
-        self.sorted.par_extend(self.order.par_iter().map(|&i| positions[i as usize]));
+        let slot = Shared(self.slot.as_mut_ptr());
+        self.order.par_iter().enumerate().for_each(|(s, &i)| {
+            // SAFETY: `order` is a permutation: each i is written once.
+            unsafe { *slot.at(i as usize) = s as u32 };
+        });
+        // cell_start[c] = the first slot whose code is ≥ c; each c written once.
+        self.cell_start.resize(codes + 1, 0);
+        let start = Shared(self.cell_start.as_mut_ptr());
+        let slot_code = &self.slot_code;
+        (0..n + 1).into_par_iter().with_min_len(4096).for_each(|s| {
+            let from = if s == 0 { 0 } else { slot_code[s - 1] as usize + 1 };
+            let to = if s == n { codes } else { slot_code[s] as usize };
+            for c in from..=to {
+                // SAFETY: the ranges from..=to partition 0..=codes over s.
+                unsafe { *start.at(c) = s as u32 };
+            }
+        });
+        self.soa.gather(positions, &self.order, cells.origin(), cells.extent(), radius);
+        self.identity = self.order.par_iter().enumerate().all(|(s, &i)| s == i as usize);
         self.geometry = Some((cells, *domain));
+        self.radius = radius;
         self.radius_squared = radius * radius;
     }
 
-    fn for_each_neighbour<F: FnMut(usize, Vector<D>, f64)>(&self, i: usize, f: F) {
+    fn for_each_neighbour<F: FnMut(usize, Vector<D>, f64)>(&self, i: usize, mut f: F) {
         let s = self.slot[i];
-        self.scan(self.sorted[s as usize], s, f);
+        self.scan(self.soa.get(s as usize), s, |t, r_ij, r2| f(self.order[t] as usize, r_ij, r2.sqrt()));
     }
 
-    fn for_each_within<F: FnMut(usize, Vector<D>, f64)>(&self, x: Vector<D>, f: F) {
-        self.scan(x, u32::MAX, f);
+    fn for_each_within<F: FnMut(usize, Vector<D>, f64)>(&self, x: Vector<D>, mut f: F) {
+        self.scan(x, u32::MAX, |t, r_ij, r2| f(self.order[t] as usize, r_ij, r2.sqrt()));
+    }
+
+    fn fill_lists(&self, lists: &mut NeighbourLists) {
+        let n = self.order.len();
+        let Some((cells, domain)) = &self.geometry else {
+            lists.fill_rows(0, |_, _| {});
+            return;
+        };
+        lists.fill_chunks(n, |first, chunk| {
+            let last = (first + CHUNK_ROWS).min(n);
+            let mut runs = Runs::new();
+            let mut s = first;
+            while s < last {
+                // The slots of this cell within the chunk share one set of runs.
+                let code = self.slot_code[s];
+                let cell_end = (self.cell_start[code as usize + 1] as usize).min(last);
+                let x0 = self.soa.get(s);
+                self.runs(cells, cells.coords(x0), &mut runs);
+                let query = CellQuery {
+                    slots: s..cell_end,
+                    runs: runs.as_slice(),
+                    remap: (!self.identity).then_some(&self.order[..]),
+                    radius: self.radius,
+                };
+                filter_cell(self.isa, &self.soa, &query, domain, &mut chunk.indices, &mut chunk.ends);
+                s = cell_end;
+            }
+        });
+        lists.row_of.clear();
+        if !self.identity {
+            lists.row_of.extend_from_slice(&self.slot);
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.order.len()
+    }
+
+    fn spatial_order(&self) -> Vec<usize> {
+        self.order.iter().map(|&i| i as usize).collect()
     }
 }

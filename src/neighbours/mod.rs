@@ -22,11 +22,15 @@
 //! ```
 
 mod brute;
+mod cells;
+mod filter;
 mod grid;
-mod scan;
+mod lists;
+mod sort;
 
 pub use brute::Brute;
 pub use grid::Grid;
+pub use lists::{CHUNK_ROWS, NeighbourLists};
 
 use crate::domain::Domain;
 use crate::math::Vector;
@@ -130,8 +134,9 @@ impl FromStr for Method {
 /// interface; [`NeighbourSearch`] picks the method at run time.
 pub trait SearchMethod<const D: usize>: Send + Sync {
     /// Rebuilds the structure for `positions`, which [`NeighbourSearch`] has
-    /// checked (finite, inside the box on periodic axes, at most `u32::MAX`).
-    fn rebuild(&mut self, positions: &[Vector<D>], domain: &Domain<D>, radius: f64);
+    /// checked (finite, inside the box on periodic axes, at most `u32::MAX`)
+    /// and whose bounding box is `bounds`.
+    fn rebuild(&mut self, positions: &[Vector<D>], bounds: (Vector<D>, Vector<D>), domain: &Domain<D>, radius: f64);
 
     /// Calls `f(j, r_ij, |r_ij|)` for every neighbour `j ≠ i` of particle `i`.
     fn for_each_neighbour<F: FnMut(usize, Vector<D>, f64)>(&self, i: usize, f: F);
@@ -139,13 +144,33 @@ pub trait SearchMethod<const D: usize>: Send + Sync {
     /// Calls `f(j, x − x_j, |x − x_j|)` for every particle within the radius of
     /// the point `x` (wrapped into the box).
     fn for_each_within<F: FnMut(usize, Vector<D>, f64)>(&self, x: Vector<D>, f: F);
+
+    /// Fills `lists` with every particle's neighbours, in the order of
+    /// [`for_each_neighbour`](Self::for_each_neighbour).
+    fn fill_lists(&self, lists: &mut NeighbourLists) {
+        let n = self.len();
+        lists.fill_rows(n, |i, out| self.for_each_neighbour(i, |j, _, _| out.push(j as u32)));
+        lists.row_of.clear();
+    }
+
+    /// The number of particles of the last rebuild.
+    fn len(&self) -> usize;
+
+    /// Whether the last rebuild had no particles.
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// A z-order (Morton) permutation of the particles: new position `k` holds
+    /// old particle `order[k]`.
+    fn spatial_order(&self) -> Vec<usize>;
 }
 
 /// The methods' structures, one variant each.
 #[derive(Clone, Debug)]
 enum Structure<const D: usize> {
     Brute(Brute<D>),
-    Grid(Grid<D>),
+    Grid(Box<Grid<D>>),
 }
 
 macro_rules! on_structure {
@@ -178,7 +203,7 @@ impl<const D: usize> NeighbourSearch<D> {
         check_radius(&domain, radius)?;
         let structure = match method {
             Method::Brute => Structure::Brute(Brute::default()),
-            Method::Grid => Structure::Grid(Grid::default()),
+            Method::Grid => Structure::Grid(Box::default()),
         };
         Ok(Self { method, domain, radius, len: 0, structure })
     }
@@ -211,8 +236,8 @@ impl<const D: usize> NeighbourSearch<D> {
     /// Rebuilds the search for new positions. Refuses non-finite positions and
     /// positions outside the box on a periodic axis, leaving the search as it was.
     pub fn update(&mut self, positions: &[Vector<D>]) -> Result<(), SearchError> {
-        check_positions(&self.domain, positions)?;
-        on_structure!(&mut self.structure, s => s.rebuild(positions, &self.domain, self.radius));
+        let bounds = check_positions(&self.domain, positions)?;
+        on_structure!(&mut self.structure, s => s.rebuild(positions, bounds, &self.domain, self.radius));
         self.len = positions.len();
         Ok(())
     }
@@ -236,85 +261,16 @@ impl<const D: usize> NeighbourSearch<D> {
     /// Fills `lists` with every particle's neighbours, in parallel. The lists'
     /// buffers are reused, so repeated calls of similar size do not allocate.
     pub fn fill_lists(&self, lists: &mut NeighbourLists) {
-        lists.fill(self.len, |i, out| self.for_each_neighbour(i, |j, _, _| out.push(j as u32)));
-    }
-}
-
-/// Neighbour lists in compressed sparse row form: the neighbours of particle `i`
-/// are `indices[offsets[i]..offsets[i + 1]]`.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct NeighbourLists {
-    offsets: Vec<usize>,
-    indices: Vec<u32>,
-    chunks: Vec<Vec<u32>>,
-    chunk_offsets: Vec<Vec<usize>>,
-}
-
-/// Particles per parallel task when filling lists; fixed, so the result does
-/// not depend on the number of threads.
-const LIST_CHUNK: usize = 2048;
-
-impl NeighbourLists {
-    /// Empty lists.
-    pub fn new() -> Self {
-        Self::default()
+        on_structure!(&self.structure, s => s.fill_lists(lists))
     }
 
-    /// The number of particles.
-    pub fn len(&self) -> usize {
-        self.offsets.len().saturating_sub(1)
-    }
-
-    /// Whether there are no particles.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
-    /// The neighbours of particle `i`.
-    #[inline]
-    pub fn neighbours(&self, i: usize) -> &[u32] {
-        &self.indices[self.offsets[i]..self.offsets[i + 1]]
-    }
-
-    /// The offsets (`len() + 1` entries).
-    pub fn offsets(&self) -> &[usize] {
-        &self.offsets
-    }
-
-    /// All neighbour indices, particle after particle.
-    pub fn indices(&self) -> &[u32] {
-        &self.indices
-    }
-
-    /// The number of directed pairs (the sum of all list lengths).
-    pub fn pair_count(&self) -> usize {
-        self.indices.len()
-    }
-
-    /// Rebuilds the lists of `n` particles, `visit(i, out)` pushing particle
-    /// `i`'s neighbours into `out`, in parallel over fixed chunks.
-    fn fill(&mut self, n: usize, visit: impl Fn(usize, &mut Vec<u32>) + Sync) {
-        let chunks = n.div_ceil(LIST_CHUNK);
-        self.chunks.resize_with(chunks, Vec::new);
-        self.chunk_offsets.resize_with(chunks, Vec::new);
-        self.chunks.par_iter_mut().zip(self.chunk_offsets.par_iter_mut()).enumerate().for_each(
-            |(c, (out, offsets))| {
-                out.clear();
-                offsets.clear();
-                for i in c * LIST_CHUNK..((c + 1) * LIST_CHUNK).min(n) {
-                    visit(i, out);
-                    offsets.push(out.len());
-                }
-            },
-        );
-        self.offsets.clear();
-        self.offsets.push(0);
-        self.indices.clear();
-        for (out, offsets) in self.chunks.iter().zip(&self.chunk_offsets) {
-            let base = self.indices.len();
-            self.indices.extend_from_slice(out);
-            self.offsets.extend(offsets.iter().map(|&o| base + o));
-        }
+    /// A permutation along the z-order (Morton) curve of the search's cells:
+    /// new position `k` holds old particle `order[k]`. Storing the particles in
+    /// this order (e.g. with [`Particles::permute`](crate::particles::Particles::permute))
+    /// puts neighbours near in memory and, for the cell methods, makes the
+    /// next search's internal order the particles' own.
+    pub fn spatial_order(&self) -> Vec<usize> {
+        on_structure!(&self.structure, s => s.spatial_order())
     }
 }
 
@@ -332,17 +288,36 @@ pub fn check_radius<const D: usize>(domain: &Domain<D>, radius: f64) -> Result<(
     Ok(())
 }
 
-/// Refuses non-finite positions and positions outside the box on periodic axes.
-pub fn check_positions<const D: usize>(domain: &Domain<D>, positions: &[Vector<D>]) -> Result<(), SearchError> {
+/// Refuses non-finite positions and positions outside the box on periodic
+/// axes; otherwise returns their bounding box, found in the same pass.
+pub fn check_positions<const D: usize>(
+    domain: &Domain<D>,
+    positions: &[Vector<D>],
+) -> Result<(Vector<D>, Vector<D>), SearchError> {
     if positions.len() > u32::MAX as usize {
         return Err(SearchError::TooManyParticles(positions.len()));
     }
     let (min, max, periodic) = (domain.min(), domain.max(), domain.periodic());
-    let bad = positions
+    let bad = |x: &Vector<D>| !x.is_finite() || (0..D).any(|k| periodic[k] && !(x[k] >= min[k] && x[k] < max[k]));
+    // Per chunk: the bounding box and the first bad index.
+    type Partial<const D: usize> = (Vector<D>, Vector<D>, Option<usize>);
+    let empty = || -> Partial<D> { (Vector::splat(f64::INFINITY), Vector::splat(f64::NEG_INFINITY), None) };
+    let (lo, hi, first_bad) = positions
         .par_iter()
-        .position_first(|x| !x.is_finite() || (0..D).any(|k| periodic[k] && !(x[k] >= min[k] && x[k] < max[k])));
-    match bad {
-        None => Ok(()),
+        .enumerate()
+        .fold(empty, |(lo, hi, b), (i, x)| {
+            let b = b.or(bad(x).then_some(i));
+            (Vector::from_fn(|k| lo[k].min(x[k])), Vector::from_fn(|k| hi[k].max(x[k])), b)
+        })
+        .reduce(empty, |(a, b, i), (c, d, j)| {
+            let first = match (i, j) {
+                (Some(i), Some(j)) => Some(i.min(j)),
+                (i, j) => i.or(j),
+            };
+            (Vector::from_fn(|k| a[k].min(c[k])), Vector::from_fn(|k| b[k].max(d[k])), first)
+        });
+    match first_bad {
+        None => Ok((lo, hi)),
         Some(index) => {
             let x = positions[index];
             if !x.is_finite() {
@@ -356,3 +331,13 @@ pub fn check_positions<const D: usize>(domain: &Domain<D>, positions: &[Vector<D
 
 #[cfg(test)]
 mod tests;
+
+/// A z-order (Morton) permutation of `positions` over cells of width `radius`:
+/// new position `k` holds old particle `order[k]`, ties in index order.
+pub fn morton_order<const D: usize>(positions: &[Vector<D>], domain: &Domain<D>, radius: f64) -> Vec<usize> {
+    let cells = cells::CellGrid::new(positions.len(), cells::bounding_box(positions), domain, radius);
+    let keys: Vec<u32> = positions.par_iter().map(|&x| cells.code_of(x)).collect();
+    let mut order = Vec::new();
+    sort::RadixSorter::default().sort(&keys, (cells.code_space() - 1) as u32, &mut order);
+    order.into_iter().map(|i| i as usize).collect()
+}

@@ -20,8 +20,31 @@ fn pair_set<const D: usize>(method: Method, domain: Domain<D>, radius: f64, posi
         .collect()
 }
 
+/// The portable scalar filter, whatever the machine: its pair set.
+fn scalar_grid_pair_set<const D: usize>(
+    domain: Domain<D>,
+    radius: f64,
+    positions: &[Vector<D>],
+) -> (PairSet, NeighbourLists) {
+    let mut grid = Grid::with_isa(filter::Isa::Scalar);
+    grid.rebuild(positions, check_positions(&domain, positions).unwrap(), &domain, radius);
+    let set = (0..positions.len())
+        .map(|i| {
+            let mut list = Vec::new();
+            grid.for_each_neighbour(i, |j, r_ij, r| list.push((j, r_ij.0.map(f64::to_bits).to_vec(), r.to_bits())));
+            list.sort();
+            list
+        })
+        .collect();
+    let mut lists = NeighbourLists::new();
+    grid.fill_lists(&mut lists);
+    (set, lists)
+}
+
 fn assert_all_methods_agree<const D: usize>(domain: Domain<D>, radius: f64, positions: &[Vector<D>]) {
     let reference = pair_set(Method::Brute, domain, radius, positions);
+    let (scalar, scalar_lists) = scalar_grid_pair_set(domain, radius, positions);
+    assert_eq!(scalar, reference, "the scalar grid filter");
     for method in Method::ALL {
         let found = pair_set(method, domain, radius, positions);
         for i in 0..positions.len() {
@@ -33,6 +56,9 @@ fn assert_all_methods_agree<const D: usize>(domain: Domain<D>, radius: f64, posi
         let mut lists = NeighbourLists::new();
         search.fill_lists(&mut lists);
         assert_eq!(lists.len(), positions.len());
+        if method == Method::Grid {
+            assert_eq!(lists.to_csr(), scalar_lists.to_csr(), "vector and scalar filters fill the same lists");
+        }
         for (i, expect) in reference.iter().enumerate() {
             let mut from_lists: Vec<usize> = lists.neighbours(i).iter().map(|&j| j as usize).collect();
             from_lists.sort();
@@ -190,7 +216,35 @@ fn lists_are_identical_for_one_and_two_threads() {
     let two = lists_with(2);
     assert!(one[0].pair_count() > 20_000 * 30);
     for (a, b) in one.iter().zip(&two) {
-        assert_eq!(a.offsets(), b.offsets());
-        assert_eq!(a.indices(), b.indices());
+        assert_eq!(a.to_csr(), b.to_csr());
+    }
+}
+
+#[test]
+fn an_updated_search_gives_the_lists_of_a_fresh_one() {
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, Normal};
+    for periodic in [[true; 3], [false; 3]] {
+        let domain = domain_with::<3>(1.0, periodic);
+        let mut positions = crate::setup::random_positions::<3>(20_000, &domain, 3);
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(7);
+        let jitter = Normal::new(0.0, 0.002).unwrap();
+        for method in Method::ALL.into_iter().filter(|&m| m != Method::Brute) {
+            let mut search = NeighbourSearch::new(method, domain, 0.05).unwrap();
+            search.update(&positions).unwrap();
+            for _ in 0..3 {
+                for x in &mut positions {
+                    *x = domain.wrap(*x + Vector::from_fn(|_| jitter.sample(&mut rng)));
+                }
+                search.update(&positions).unwrap();
+                let mut updated = NeighbourLists::new();
+                search.fill_lists(&mut updated);
+                let mut fresh = NeighbourSearch::new(method, domain, 0.05).unwrap();
+                fresh.update(&positions).unwrap();
+                let mut again = NeighbourLists::new();
+                fresh.fill_lists(&mut again);
+                assert_eq!(updated.to_csr(), again.to_csr(), "{method}, periodic {periodic:?}");
+            }
+        }
     }
 }

@@ -1,8 +1,10 @@
 //! Density by kernel summation, `ρ_i = Σ_j m_j W(|x_i − x_j|, h)`, the particle
 //! itself included (Gingold & Monaghan 1977; Monaghan 1992, eq. 2.7).
 
+use crate::domain::Domain;
 use crate::kernels::{Kernel, ScaledKernel};
-use crate::neighbours::NeighbourSearch;
+use crate::math::Vector;
+use crate::neighbours::{NeighbourLists, NeighbourSearch};
 use rayon::prelude::*;
 
 /// Writes the summation density of every particle into `density` and returns
@@ -59,12 +61,60 @@ pub fn summation<K: Kernel, const D: usize>(
         .sum()
 }
 
+/// Writes the summation density of every particle into `density`, from
+/// neighbour lists already found: the form a time step uses, where the lists
+/// serve density and forces alike.
+///
+/// `lists` must hold the neighbours within `h` of `positions` (in `domain`);
+/// the pair separations are recomputed with [`Domain::separation`].
+///
+/// ```
+/// use sph::{kernels::wendland::WendlandC2, neighbours::{Method, NeighbourLists, NeighbourSearch}, physics::density, setup::BoxSetup};
+/// let (domain, p) = BoxSetup::new(16, 1.0).build::<3>().unwrap();
+/// let h = 3.0 / 16.0;
+/// let mut search = NeighbourSearch::new(Method::Grid, domain, h).unwrap();
+/// search.update(&p.position).unwrap();
+/// let mut lists = NeighbourLists::new();
+/// search.fill_lists(&mut lists);
+/// let mut rho = vec![0.0; p.len()];
+/// density::summation_from_lists(WendlandC2, h, &domain, &lists, &p.position, &p.mass, &mut rho);
+/// assert!((rho[7] - 1.0).abs() < 5e-3);
+/// ```
+pub fn summation_from_lists<K: Kernel, const D: usize>(
+    kernel: K,
+    h: f64,
+    domain: &Domain<D>,
+    lists: &NeighbourLists,
+    positions: &[Vector<D>],
+    mass: &[f64],
+    density: &mut [f64],
+) {
+    assert!(
+        kernel.is_finite_at_origin(),
+        "the {} kernel has no finite value at r = 0 and cannot estimate densities",
+        kernel.name()
+    );
+    assert_eq!(lists.len(), positions.len(), "one neighbour list per particle");
+    assert_eq!(mass.len(), positions.len(), "one mass per particle");
+    assert_eq!(density.len(), positions.len(), "one density per particle");
+    let w = ScaledKernel::<K, D>::new(kernel, h);
+    let w0 = w.w(0.0);
+    density.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, rho)| {
+        let xi = positions[i];
+        let mut sum = mass[i] * w0;
+        for &j in lists.neighbours(i) {
+            let j = j as usize;
+            let r = domain.separation(xi, positions[j]).norm();
+            sum += mass[j] * w.w(r);
+        }
+        *rho = sum;
+    });
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::domain::Domain;
     use crate::kernels::KernelKind;
-    use crate::math::Vector;
     use crate::neighbours::Method;
     use crate::setup::{Arrangement, BoxSetup};
 
@@ -95,6 +145,18 @@ mod tests {
             for i in 0..p.len() {
                 assert!((rho[i] / expect[i] - 1.0).abs() < 1e-12, "{kernel}: {} vs {}", rho[i], expect[i]);
             }
+            let mut lists = crate::neighbours::NeighbourLists::new();
+            search.fill_lists(&mut lists);
+            let mut from_lists = vec![0.0; p.len()];
+            kernel.visit(FromLists {
+                h,
+                domain: &domain,
+                lists: &lists,
+                x: &p.position,
+                mass: &p.mass,
+                rho: &mut from_lists,
+            });
+            assert_eq!(from_lists, rho, "{kernel}: lists and closure sum the same pairs in the same order");
             assert!(pairs > 0);
         }
     }
@@ -109,6 +171,21 @@ mod tests {
         type Output = usize;
         fn visit<K: Kernel>(self, kernel: K) -> usize {
             summation(kernel, self.h, self.search, self.mass, self.rho)
+        }
+    }
+
+    struct FromLists<'a, const D: usize> {
+        h: f64,
+        domain: &'a Domain<D>,
+        lists: &'a crate::neighbours::NeighbourLists,
+        x: &'a [Vector<D>],
+        mass: &'a [f64],
+        rho: &'a mut [f64],
+    }
+    impl<const D: usize> crate::kernels::KernelVisitor for FromLists<'_, D> {
+        type Output = ();
+        fn visit<K: Kernel>(self, kernel: K) {
+            summation_from_lists(kernel, self.h, self.domain, self.lists, self.x, self.mass, self.rho)
         }
     }
 
