@@ -54,4 +54,5 @@ pub mod particles;
 pub mod physics;
 pub mod plot;
 pub mod setup;
+pub mod simd;
 pub mod studies;

@@ -325,19 +325,18 @@ impl FromStr for KernelKind {
 }
 
 /// `Σ c · (a − q)ⁿ₊` and its first two derivatives in `q`: the piecewise
-/// polynomials of the B-splines.
+/// polynomials of the B-splines. The truncation is a clamp, not a branch, so
+/// loops over pairs vectorise.
 #[inline(always)]
 pub(crate) fn truncated_power_sum<const N: usize>(q: f64, n: i32, terms: &[(f64, f64); N], order: u32) -> f64 {
     let mut sum = 0.0;
     for &(c, a) in terms {
-        let t = a - q;
-        if t > 0.0 {
-            sum += match order {
-                0 => c * t.powi(n),
-                1 => -c * n as f64 * t.powi(n - 1),
-                _ => c * (n * (n - 1)) as f64 * t.powi(n - 2),
-            };
-        }
+        let t = (a - q).max(0.0);
+        sum += match order {
+            0 => c * t.powi(n),
+            1 => -c * n as f64 * t.powi(n - 1),
+            _ => c * (n * (n - 1)) as f64 * t.powi(n - 2),
+        };
     }
     sum
 }

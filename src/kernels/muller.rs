@@ -31,26 +31,17 @@ impl Kernel for Poly6 {
     }
     #[inline(always)]
     fn shape(&self, _dim: usize, q: f64) -> f64 {
-        if q >= 1.0 {
-            return 0.0;
-        }
-        let s = 1.0 - q * q;
+        let s = (1.0 - q * q).max(0.0);
         s * s * s
     }
     #[inline(always)]
     fn shape_derivative(&self, _dim: usize, q: f64) -> f64 {
-        if q >= 1.0 {
-            return 0.0;
-        }
-        let s = 1.0 - q * q;
+        let s = (1.0 - q * q).max(0.0);
         -6.0 * q * s * s
     }
     #[inline(always)]
     fn shape_second_derivative(&self, _dim: usize, q: f64) -> f64 {
-        if q >= 1.0 {
-            return 0.0;
-        }
-        6.0 * (1.0 - q * q) * (5.0 * q * q - 1.0)
+        6.0 * (1.0 - q * q).max(0.0) * (5.0 * q * q - 1.0)
     }
 }
 
@@ -76,26 +67,17 @@ impl Kernel for Spiky {
     }
     #[inline(always)]
     fn shape(&self, _dim: usize, q: f64) -> f64 {
-        if q >= 1.0 {
-            return 0.0;
-        }
-        let t = 1.0 - q;
+        let t = (1.0 - q).max(0.0);
         t * t * t
     }
     #[inline(always)]
     fn shape_derivative(&self, _dim: usize, q: f64) -> f64 {
-        if q >= 1.0 {
-            return 0.0;
-        }
-        let t = 1.0 - q;
+        let t = (1.0 - q).max(0.0);
         -3.0 * t * t
     }
     #[inline(always)]
     fn shape_second_derivative(&self, _dim: usize, q: f64) -> f64 {
-        if q >= 1.0 {
-            return 0.0;
-        }
-        6.0 * (1.0 - q)
+        6.0 * (1.0 - q).max(0.0)
     }
     /// `f'' + (d−1) f'/q`, which diverges at `q = 0` in 2D and 3D (the cusp).
     fn shape_laplacian(&self, dim: usize, q: f64) -> f64 {

@@ -8,45 +8,14 @@
 use super::Kernel;
 use std::f64::consts::PI;
 
-/// A Wendland function in the variable `t = 1 − q`: the shape
-/// `t^p · P(q)` with its derivatives in closed form.
-struct Shape {
-    /// `f(q)`.
-    value: fn(f64, f64) -> f64,
-    /// `f'(q)`.
-    derivative: fn(f64, f64) -> f64,
-    /// `f''(q)`.
-    second: fn(f64, f64) -> f64,
-}
-
-/// Evaluates `which` of a shape at `q` (zero outside the support).
-#[inline(always)]
-fn eval(shape: &Shape, q: f64, which: u8) -> f64 {
-    if q >= 1.0 {
-        return 0.0;
-    }
-    let t = 1.0 - q;
-    match which {
-        0 => (shape.value)(q, t),
-        1 => (shape.derivative)(q, t),
-        _ => (shape.second)(q, t),
-    }
-}
-
 macro_rules! wendland {
-    ($(#[$doc:meta])* $name:ident, $label:literal, one_d: $one:expr, multi_d: $multi:expr, [$c1:expr, $c2:expr, $c3:expr]) => {
+    ($(#[$doc:meta])* $name:ident, $label:literal,
+     one_d: ($v1:expr, $d1:expr, $s1:expr $(,)?),
+     multi_d: ($vm:expr, $dm:expr, $sm:expr $(,)?),
+     [$c1:expr, $c2:expr, $c3:expr]) => {
         $(#[$doc])*
         #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
         pub struct $name;
-
-        impl $name {
-            const ONE_D: Shape = $one;
-            const MULTI_D: Shape = $multi;
-            #[inline(always)]
-            fn shape_for(dim: usize) -> &'static Shape {
-                if dim == 1 { &Self::ONE_D } else { &Self::MULTI_D }
-            }
-        }
 
         impl Kernel for $name {
             fn name(&self) -> &'static str {
@@ -60,17 +29,22 @@ macro_rules! wendland {
                     _ => panic!("kernels are defined for 1, 2 and 3 dimensions, not {dim}"),
                 }
             }
+            // Every form carries a power of t = (1 − q)₊, clamped at 0: zero
+            // beyond the support without a branch, so loops over pairs vectorise.
             #[inline(always)]
             fn shape(&self, dim: usize, q: f64) -> f64 {
-                eval(Self::shape_for(dim), q, 0)
+                let t = (1.0 - q).max(0.0);
+                if dim == 1 { $v1(q, t) } else { $vm(q, t) }
             }
             #[inline(always)]
             fn shape_derivative(&self, dim: usize, q: f64) -> f64 {
-                eval(Self::shape_for(dim), q, 1)
+                let t = (1.0 - q).max(0.0);
+                if dim == 1 { $d1(q, t) } else { $dm(q, t) }
             }
             #[inline(always)]
             fn shape_second_derivative(&self, dim: usize, q: f64) -> f64 {
-                eval(Self::shape_for(dim), q, 2)
+                let t = (1.0 - q).max(0.0);
+                if dim == 1 { $s1(q, t) } else { $sm(q, t) }
             }
         }
     };
@@ -81,16 +55,16 @@ wendland!(
     /// 1D: `f(q) = (1−q)³(1+3q)`, `C_1` = 5/4.
     WendlandC2,
     "wendland-c2",
-    one_d: Shape {
-        value: |q, t| t * t * t * (1.0 + 3.0 * q),
-        derivative: |q, t| -12.0 * q * t * t,
-        second: |q, t| 12.0 * t * (3.0 * q - 1.0),
-    },
-    multi_d: Shape {
-        value: |q, t| { let t2 = t * t; t2 * t2 * (1.0 + 4.0 * q) },
-        derivative: |q, t| -20.0 * q * t * t * t,
-        second: |q, t| 20.0 * t * t * (4.0 * q - 1.0),
-    },
+    one_d: (
+        |q: f64, t: f64| t * t * t * (1.0 + 3.0 * q),
+        |q: f64, t: f64| -12.0 * q * t * t,
+        |q: f64, t: f64| 12.0 * t * (3.0 * q - 1.0),
+    ),
+    multi_d: (
+        |q: f64, t: f64| { let t2 = t * t; t2 * t2 * (1.0 + 4.0 * q) },
+        |q: f64, t: f64| -20.0 * q * t * t * t,
+        |q: f64, t: f64| 20.0 * t * t * (4.0 * q - 1.0),
+    ),
     [5.0 / 4.0, 7.0 / PI, 21.0 / (2.0 * PI)]
 );
 
@@ -99,16 +73,16 @@ wendland!(
     /// 1D: `f(q) = (1−q)⁵(1+5q+8q²)`, `C_1` = 3/2.
     WendlandC4,
     "wendland-c4",
-    one_d: Shape {
-        value: |q, t| { let t2 = t * t; t2 * t2 * t * (1.0 + q * (5.0 + 8.0 * q)) },
-        derivative: |q, t| { let t2 = t * t; -14.0 * q * t2 * t2 * (1.0 + 4.0 * q) },
-        second: |q, t| 14.0 * t * t * t * (q * (24.0 * q - 3.0) - 1.0),
-    },
-    multi_d: Shape {
-        value: |q, t| { let t2 = t * t; t2 * t2 * t2 * (1.0 + q * (6.0 + 35.0 / 3.0 * q)) },
-        derivative: |q, t| { let t2 = t * t; -56.0 / 3.0 * q * t2 * t2 * t * (1.0 + 5.0 * q) },
-        second: |q, t| { let t2 = t * t; 56.0 / 3.0 * t2 * t2 * (q * (35.0 * q - 4.0) - 1.0) },
-    },
+    one_d: (
+        |q: f64, t: f64| { let t2 = t * t; t2 * t2 * t * (1.0 + q * (5.0 + 8.0 * q)) },
+        |q: f64, t: f64| { let t2 = t * t; -14.0 * q * t2 * t2 * (1.0 + 4.0 * q) },
+        |q: f64, t: f64| 14.0 * t * t * t * (q * (24.0 * q - 3.0) - 1.0),
+    ),
+    multi_d: (
+        |q: f64, t: f64| { let t2 = t * t; t2 * t2 * t2 * (1.0 + q * (6.0 + 35.0 / 3.0 * q)) },
+        |q: f64, t: f64| { let t2 = t * t; -56.0 / 3.0 * q * t2 * t2 * t * (1.0 + 5.0 * q) },
+        |q: f64, t: f64| { let t2 = t * t; 56.0 / 3.0 * t2 * t2 * (q * (35.0 * q - 4.0) - 1.0) },
+    ),
     [3.0 / 2.0, 9.0 / PI, 495.0 / (32.0 * PI)]
 );
 
@@ -117,15 +91,15 @@ wendland!(
     /// 1D: `f(q) = (1−q)⁷(1+7q+19q²+21q³)`, `C_1` = 55/32.
     WendlandC6,
     "wendland-c6",
-    one_d: Shape {
-        value: |q, t| { let t2 = t * t; t2 * t2 * t2 * t * (1.0 + q * (7.0 + q * (19.0 + 21.0 * q))) },
-        derivative: |q, t| { let t2 = t * t; -6.0 * q * t2 * t2 * t2 * (3.0 + q * (18.0 + 35.0 * q)) },
-        second: |q, t| { let t2 = t * t; 18.0 * t2 * t2 * t * (q * (q * (105.0 * q + 13.0) - 5.0) - 1.0) },
-    },
-    multi_d: Shape {
-        value: |q, t| { let t4 = (t * t) * (t * t); t4 * t4 * (1.0 + q * (8.0 + q * (25.0 + 32.0 * q))) },
-        derivative: |q, t| { let t2 = t * t; -22.0 * q * t2 * t2 * t2 * t * (1.0 + q * (7.0 + 16.0 * q)) },
-        second: |q, t| { let t2 = t * t; 22.0 * t2 * t2 * t2 * (q * (q * (160.0 * q + 15.0) - 6.0) - 1.0) },
-    },
+    one_d: (
+        |q: f64, t: f64| { let t2 = t * t; t2 * t2 * t2 * t * (1.0 + q * (7.0 + q * (19.0 + 21.0 * q))) },
+        |q: f64, t: f64| { let t2 = t * t; -6.0 * q * t2 * t2 * t2 * (3.0 + q * (18.0 + 35.0 * q)) },
+        |q: f64, t: f64| { let t2 = t * t; 18.0 * t2 * t2 * t * (q * (q * (105.0 * q + 13.0) - 5.0) - 1.0) },
+    ),
+    multi_d: (
+        |q: f64, t: f64| { let t4 = (t * t) * (t * t); t4 * t4 * (1.0 + q * (8.0 + q * (25.0 + 32.0 * q))) },
+        |q: f64, t: f64| { let t2 = t * t; -22.0 * q * t2 * t2 * t2 * t * (1.0 + q * (7.0 + 16.0 * q)) },
+        |q: f64, t: f64| { let t2 = t * t; 22.0 * t2 * t2 * t2 * (q * (q * (160.0 * q + 15.0) - 6.0) - 1.0) },
+    ),
     [55.0 / 32.0, 78.0 / (7.0 * PI), 1365.0 / (64.0 * PI)]
 );

@@ -7,7 +7,7 @@ use crate::math::Vector;
 
 /// Brute-force search over all pairs.
 #[derive(Clone, Debug, Default)]
-pub struct Brute<const D: usize> {
+pub(crate) struct Brute<const D: usize> {
     positions: Vec<Vector<D>>,
     domain: Option<Domain<D>>,
     radius_squared: f64,

@@ -22,15 +22,20 @@
 //! ```
 
 mod brute;
+mod cell_search;
 mod cells;
+mod compact_hash;
 mod filter;
 mod grid;
 mod lists;
 mod sort;
+mod spatial_hash;
 
-pub use brute::Brute;
-pub use grid::Grid;
+use brute::Brute;
+use compact_hash::CompactHash;
+use grid::Grid;
 pub use lists::{CHUNK_ROWS, NeighbourLists};
+use spatial_hash::SpatialHash;
 
 use crate::domain::Domain;
 use crate::math::Vector;
@@ -92,13 +97,20 @@ pub enum SearchError {
 pub enum Method {
     /// `brute`: every pair, O(N²); the reference for tests.
     Brute,
-    /// `grid`: a uniform cell list with particles sorted by cell.
+    /// `grid`: a uniform cell list, particles sorted along the z-order curve
+    /// of their cells, a dense cell table; the fastest.
     Grid,
+    /// `spatial-hash`: cells hashed into a table of about 2N buckets (Teschner
+    /// et al. 2003); no grid bounds.
+    SpatialHash,
+    /// `compact-hash`: z-order sorted particles, a compact list of the used
+    /// cells behind a small hash table, incremental updates (Ihmsen et al. 2011).
+    CompactHash,
 }
 
 impl Method {
     /// Every method.
-    pub const ALL: [Method; 2] = [Method::Brute, Method::Grid];
+    pub const ALL: [Method; 4] = [Method::Brute, Method::Grid, Method::SpatialHash, Method::CompactHash];
 
     /// The fastest method, the default everywhere.
     pub const FASTEST: Method = Method::Grid;
@@ -108,6 +120,8 @@ impl Method {
         match self {
             Method::Brute => "brute",
             Method::Grid => "grid",
+            Method::SpatialHash => "spatial-hash",
+            Method::CompactHash => "compact-hash",
         }
     }
 }
@@ -132,7 +146,7 @@ impl FromStr for Method {
 
 /// What every search method does. The generic closures make this a static
 /// interface; [`NeighbourSearch`] picks the method at run time.
-pub trait SearchMethod<const D: usize>: Send + Sync {
+pub(crate) trait SearchMethod<const D: usize>: Send + Sync {
     /// Rebuilds the structure for `positions`, which [`NeighbourSearch`] has
     /// checked (finite, inside the box on periodic axes, at most `u32::MAX`)
     /// and whose bounding box is `bounds`.
@@ -156,11 +170,6 @@ pub trait SearchMethod<const D: usize>: Send + Sync {
     /// The number of particles of the last rebuild.
     fn len(&self) -> usize;
 
-    /// Whether the last rebuild had no particles.
-    fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
     /// A z-order (Morton) permutation of the particles: new position `k` holds
     /// old particle `order[k]`.
     fn spatial_order(&self) -> Vec<usize>;
@@ -171,6 +180,8 @@ pub trait SearchMethod<const D: usize>: Send + Sync {
 enum Structure<const D: usize> {
     Brute(Brute<D>),
     Grid(Box<Grid<D>>),
+    SpatialHash(Box<SpatialHash<D>>),
+    CompactHash(Box<CompactHash<D>>),
 }
 
 macro_rules! on_structure {
@@ -178,6 +189,8 @@ macro_rules! on_structure {
         match $structure {
             Structure::Brute($s) => $body,
             Structure::Grid($s) => $body,
+            Structure::SpatialHash($s) => $body,
+            Structure::CompactHash($s) => $body,
         }
     };
 }
@@ -204,6 +217,8 @@ impl<const D: usize> NeighbourSearch<D> {
         let structure = match method {
             Method::Brute => Structure::Brute(Brute::default()),
             Method::Grid => Structure::Grid(Box::default()),
+            Method::SpatialHash => Structure::SpatialHash(Box::default()),
+            Method::CompactHash => Structure::CompactHash(Box::default()),
         };
         Ok(Self { method, domain, radius, len: 0, structure })
     }

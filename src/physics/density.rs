@@ -49,13 +49,14 @@ pub fn summation<K: Kernel, const D: usize>(
         .par_iter_mut()
         .enumerate()
         .map(|(i, rho)| {
-            let mut sum = mass[i] * w0;
+            // The lanes of `summation_from_lists`, so both give the same bits.
+            let mut lanes = [0.0f64; LANES];
             let mut count = 0;
             search.for_each_neighbour(i, |j, _, r| {
-                sum += mass[j] * w.w(r);
+                lanes[count % LANES] += mass[j] * w.w(r);
                 count += 1;
             });
-            *rho = sum;
+            *rho = mass[i] * w0 + reduce_lanes(&lanes);
             count
         })
         .sum()
@@ -99,16 +100,84 @@ pub fn summation_from_lists<K: Kernel, const D: usize>(
     assert_eq!(density.len(), positions.len(), "one density per particle");
     let w = ScaledKernel::<K, D>::new(kernel, h);
     let w0 = w.w(0.0);
+    let domain = *domain;
+    let vector = crate::simd::has_avx512();
     density.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, rho)| {
-        let xi = positions[i];
-        let mut sum = mass[i] * w0;
-        for &j in lists.neighbours(i) {
-            let j = j as usize;
-            let r = domain.separation(xi, positions[j]).norm();
-            sum += mass[j] * w.w(r);
-        }
-        *rho = sum;
+        let neighbours = lists.neighbours(i);
+        #[cfg(target_arch = "x86_64")]
+        let sum = if vector {
+            // SAFETY: the CPU supports AVX-512 (checked above).
+            unsafe { lane_sum_avx512(&w, &domain, positions[i], neighbours, positions, mass) }
+        } else {
+            lane_sum(&w, &domain, positions[i], neighbours, positions, mass)
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        let sum = {
+            let _ = vector;
+            lane_sum(&w, &domain, positions[i], neighbours, positions, mass)
+        };
+        *rho = mass[i] * w0 + sum;
     });
+}
+
+/// Lanes of the pair sums: neighbours are taken eight at a time, each lane
+/// summing its own, and the lanes added in a fixed order at the end, so the
+/// result does not depend on how the work is split, and the kernel evaluations
+/// of a group can run as one vector instruction.
+const LANES: usize = 8;
+
+/// `Σ_j m_j W(|x − x_j|)` over `neighbours`, in lanes.
+#[inline(always)]
+fn lane_sum<K: Kernel, const D: usize>(
+    w: &ScaledKernel<K, D>,
+    domain: &Domain<D>,
+    x: Vector<D>,
+    neighbours: &[u32],
+    positions: &[Vector<D>],
+    mass: &[f64],
+) -> f64 {
+    let periodic = domain.any_periodic();
+    let mut lanes = [0.0f64; LANES];
+    let mut r = [0.0f64; LANES];
+    let mut m = [0.0f64; LANES];
+    for group in neighbours.chunks(LANES) {
+        for (l, &j) in group.iter().enumerate() {
+            let j = j as usize;
+            let d = if periodic { domain.separation(x, positions[j]) } else { x - positions[j] };
+            r[l] = d.norm();
+            m[l] = mass[j];
+        }
+        // A short group leaves its tail lanes from the last group: mask them.
+        m[group.len()..].fill(0.0);
+        for l in 0..LANES {
+            lanes[l] += m[l] * w.w(r[l]);
+        }
+    }
+    reduce_lanes(&lanes)
+}
+
+/// The lanes added in a fixed tree order.
+#[inline(always)]
+fn reduce_lanes(lanes: &[f64; LANES]) -> f64 {
+    let pairs = [lanes[0] + lanes[1], lanes[2] + lanes[3], lanes[4] + lanes[5], lanes[6] + lanes[7]];
+    (pairs[0] + pairs[1]) + (pairs[2] + pairs[3])
+}
+
+/// [`lane_sum`] compiled for AVX-512, where the lane loop vectorises.
+///
+/// # Safety
+/// The CPU must support AVX-512F.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl,fma")]
+unsafe fn lane_sum_avx512<K: Kernel, const D: usize>(
+    w: &ScaledKernel<K, D>,
+    domain: &Domain<D>,
+    x: Vector<D>,
+    neighbours: &[u32],
+    positions: &[Vector<D>],
+    mass: &[f64],
+) -> f64 {
+    lane_sum(w, domain, x, neighbours, positions, mass)
 }
 
 #[cfg(test)]
@@ -186,6 +255,24 @@ mod tests {
         type Output = ();
         fn visit<K: Kernel>(self, kernel: K) {
             summation_from_lists(kernel, self.h, self.domain, self.lists, self.x, self.mass, self.rho)
+        }
+    }
+
+    #[test]
+    fn vector_and_scalar_lane_sums_agree_to_the_bit() {
+        if !crate::simd::has_avx512() {
+            return; // nothing to compare on this machine: both calls would be the scalar code
+        }
+        let (domain, p) =
+            BoxSetup::new(10, 1.0).with_arrangement(Arrangement::Random { seed: 2 }).build::<3>().unwrap();
+        let w = ScaledKernel::<_, 3>::new(crate::kernels::bspline::Quintic, 0.3);
+        let neighbours: Vec<u32> = (1..p.len() as u32).collect();
+        for count in [0, 1, 7, 8, 9, 100, 999] {
+            let list = &neighbours[..count];
+            let scalar = lane_sum(&w, &domain, p.position[0], list, &p.position, &p.mass);
+            // SAFETY: AVX-512 is present (checked above).
+            let vector = unsafe { lane_sum_avx512(&w, &domain, p.position[0], list, &p.position, &p.mass) };
+            assert_eq!(scalar.to_bits(), vector.to_bits(), "{count} neighbours");
         }
     }
 
