@@ -46,6 +46,7 @@
 #![warn(missing_docs)]
 
 pub mod domain;
+pub mod integrate;
 pub mod io;
 pub mod kernels;
 pub mod math;
@@ -53,6 +54,8 @@ pub mod neighbours;
 pub mod particles;
 pub mod physics;
 pub mod plot;
+pub mod scene;
 pub mod setup;
 pub mod simd;
+pub mod simulation;
 pub mod studies;

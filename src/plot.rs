@@ -76,6 +76,8 @@ pub struct ColourPlot {
     pub y_range: (f64, f64),
     /// The colour range; `None` takes the values' range.
     pub value_range: Option<(f64, f64)>,
+    /// Points drawn in grey beneath (walls).
+    pub background: Vec<(f64, f64)>,
 }
 
 const SIZE: (u32, u32) = (1000, 750);
@@ -289,7 +291,7 @@ pub fn colour_plot(path: &Path, plot: &ColourPlot) -> Result<(), PlotError> {
     let aspect = ((plot.y_range.1 - plot.y_range.0) / (plot.x_range.1 - plot.x_range.0)).clamp(0.25, 2.0);
     let width = 1060u32;
     let height = ((width as f64 - 260.0) * aspect + 140.0).round().clamp(400.0, 1600.0) as u32;
-    let n = plot.points.len().max(1) as f64;
+    let n = (plot.points.len() + plot.background.len()).max(1) as f64;
     let radius = ((width as f64 - 200.0) / n.sqrt() / 2.0).clamp(1.0, 8.0).round() as i32;
     render(path, (width, height), |root| {
         let (main, bar) = root.split_horizontally(width - 230);
@@ -378,6 +380,7 @@ mod tests {
             x_range: (0.0, 1.0),
             y_range: (0.0, 1.0),
             value_range: None,
+            background: vec![(0.9, 0.9)],
         };
         colour_plot(&dir.path().join("map.png"), &plot).unwrap();
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2, "no temporaries left");

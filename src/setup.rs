@@ -189,6 +189,25 @@ pub fn random_positions<const D: usize>(n: usize, domain: &Domain<D>, seed: u64)
         .collect()
 }
 
+/// The cell centres of a lattice of spacing `dx` filling the box `[min, max)`:
+/// `round((max − min)/dx)` cells per axis (at least one), starting at `min`,
+/// x varying fastest. A box whose edges are not whole multiples of `dx` is
+/// filled to the nearest whole number of cells.
+pub fn fill_box<const D: usize>(min: Vector<D>, max: Vector<D>, dx: f64) -> Vec<Vector<D>> {
+    let counts: [usize; D] = std::array::from_fn(|k| (((max[k] - min[k]) / dx).round() as usize).max(1));
+    let n: usize = counts.iter().product();
+    (0..n)
+        .map(|flat| {
+            let mut rest = flat;
+            Vector::from_fn(|k| {
+                let index = rest % counts[k];
+                rest /= counts[k];
+                min[k] + (index as f64 + 0.5) * dx
+            })
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -254,6 +273,15 @@ mod tests {
             let below = x.iter().filter(|p| p[k] < 0.25).count() as f64 / x.len() as f64;
             assert!((below - 0.25).abs() < 0.005, "axis {k}: fraction below 1/4 {below}");
         }
+    }
+
+    #[test]
+    fn boxes_are_filled_at_cell_centres() {
+        let p = fill_box(Vector::new([0.0, 1.0]), Vector::new([0.3, 1.2]), 0.1);
+        assert_eq!(p.len(), 6);
+        assert!((p[0] - Vector::new([0.05, 1.05])).norm() < 1e-12);
+        assert!((p[5] - Vector::new([0.25, 1.15])).norm() < 1e-12);
+        assert_eq!(fill_box(Vector::new([0.0]), Vector::new([0.01]), 0.1).len(), 1);
     }
 
     #[test]

@@ -324,6 +324,7 @@ fn map_plot<const D: usize>(
         x_range: (0.0, side),
         y_range: (0.0, side),
         value_range: None,
+        background: Vec::new(),
     };
     Ok(plot::colour_plot(path, &plot)?)
 }

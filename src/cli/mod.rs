@@ -3,6 +3,7 @@
 mod bench;
 mod density;
 mod progress;
+mod run;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -20,6 +21,10 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Run a simulation: a built-in scene or a scene file.
+    Run(run::Args),
+    /// List the built-in scenes.
+    Scenes,
     /// Kernel-summation densities over a sweep of support radii (the report's study).
     Density(density::Args),
     /// Benchmarks: `sph bench neighbours`, `sph bench density`.
@@ -33,6 +38,11 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         rayon::ThreadPoolBuilder::new().num_threads(threads as usize).build_global()?;
     }
     match cli.command {
+        Command::Run(args) => run::run(args),
+        Command::Scenes => {
+            run::scenes();
+            Ok(())
+        }
         Command::Density(args) => density::run(args),
         Command::Bench(b) => bench::run(b),
     }

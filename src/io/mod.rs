@@ -2,6 +2,8 @@
 //!
 //! - [`text`]: the human-readable snapshot of the report, a block per particle;
 //! - [`csv`]: one particle per row, with a header;
+//! - [`vtk`]: VTK XML files and `.pvd` series for ParaView;
+//! - [`checkpoint`]: the whole state of a run, for restarts;
 //! - [`atomic`]: output that appears whole or not at all (temporary file or
 //!   directory, then a rename).
 //!
@@ -9,8 +11,10 @@
 //! so a round trip loses nothing.
 
 pub mod atomic;
+pub mod checkpoint;
 pub mod csv;
 pub mod text;
+pub mod vtk;
 
 use crate::math::Vector;
 use crate::particles::Particles;

@@ -1,4 +1,25 @@
 //! The physics of SPH: density estimates, equations of state and forces, one
-//! method per file.
+//! method per file named after its paper.
+//!
+//! - [`density`]: summation density (the report's);
+//! - [`continuity`]: the continuity equation;
+//! - [`eos`]: equations of state;
+//! - [`pressure`], [`viscosity`]: pair forces, chosen by name;
+//! - [`gravity`]: the body force;
+//! - [`molteni_colagrossi2009`]: δ-SPH density diffusion;
+//! - [`xsph`]: XSPH velocity smoothing;
+//! - [`lind2012`]: particle shifting;
+//! - [`adami2012`]: the wall boundary condition;
+//! - [`pair`]: the pair quantities the terms share.
 
+pub mod adami2012;
+pub mod continuity;
 pub mod density;
+pub mod eos;
+pub mod gravity;
+pub mod lind2012;
+pub mod molteni_colagrossi2009;
+pub mod pair;
+pub mod pressure;
+pub mod viscosity;
+pub mod xsph;

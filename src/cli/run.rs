@@ -1,0 +1,388 @@
+//! `sph run`: a simulation from a scene, with frames, diagnostics, checkpoints
+//! and restarts; `sph scenes`: the built-in scenes.
+
+use super::{positive, progress};
+use anyhow::{Context, bail};
+use sph::io::atomic::write_file;
+use sph::io::checkpoint::RunState;
+use sph::io::vtk::{self, Field};
+use sph::io::{csv as particle_csv, push_f64, text as particle_text};
+use sph::plot::{ColourPlot, colour_plot};
+use sph::scene::{BUILT_IN, FrameColour, Scene};
+use sph::simulation::{Diagnostics, Simulation};
+use sph::studies::dam_break::FrontTracker;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+/// Flags of `sph run`.
+#[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
+pub struct Args {
+    /// A built-in scene (see `sph scenes`) or a scene file (TOML)
+    #[arg(required_unless_present = "restart")]
+    scene: Option<String>,
+    /// Run directory [default: out/NAME]
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Stop at this simulated time instead of the scene's end_time (s)
+    #[arg(long, value_parser = positive, value_name = "T")]
+    end_time: Option<f64>,
+    /// Continue from a checkpoint (its scene is used)
+    #[arg(long, value_name = "FILE")]
+    restart: Option<PathBuf>,
+}
+
+/// Runs `sph scenes`.
+pub fn scenes() {
+    println!("built-in scenes (also as files in scenes/):");
+    for (name, about, _) in BUILT_IN {
+        println!("  {name:<16} {about}");
+    }
+    println!("run one with `sph run NAME`, or `sph run FILE.toml` for your own");
+}
+
+/// Runs `sph run`.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let state = match &args.restart {
+        Some(path) => Some(RunState::read(path)?),
+        None => None,
+    };
+    let (scene, text, label) = match (&state, &args.scene) {
+        (Some(s), _) => {
+            let name = args.restart.as_ref().map(|p| p.display().to_string()).unwrap_or_default();
+            let scene = Scene::parse(&s.scene, &format!("the scene of {name}"))?;
+            let label = scene.name_or("restart").to_string();
+            (scene, s.scene.clone(), label)
+        }
+        (None, Some(name)) => {
+            let (scene, text) = Scene::load(name)?;
+            let fallback = Path::new(name).file_stem().map(|s| s.to_string_lossy().to_string()).unwrap_or(name.clone());
+            let label = scene.name_or(&fallback).to_string();
+            (scene, text, label)
+        }
+        (None, None) => bail!("give a scene, or --restart FILE"),
+    };
+    let out = match (&args.out, &args.restart) {
+        (Some(dir), _) => dir.clone(),
+        (None, Some(checkpoint)) => checkpoint.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from(".")),
+        (None, None) => PathBuf::from("out").join(&label),
+    };
+    let end_time = args.end_time.unwrap_or(scene.end_time);
+    match scene.dimension {
+        1 => run_in::<1>(&scene, &text, &label, &out, end_time, state),
+        2 => run_in::<2>(&scene, &text, &label, &out, end_time, state),
+        3 => run_in::<3>(&scene, &text, &label, &out, end_time, state),
+        d => bail!("dimension {d}: expected 1, 2 or 3"),
+    }
+}
+
+/// Set by Ctrl-C; the time loop checkpoints and stops.
+fn interrupted() -> Arc<AtomicBool> {
+    static FLAG: std::sync::OnceLock<Arc<AtomicBool>> = std::sync::OnceLock::new();
+    FLAG.get_or_init(|| {
+        let flag = Arc::new(AtomicBool::new(false));
+        let handler = flag.clone();
+        // Without a handler Ctrl-C still ends the run, only without a checkpoint.
+        let _ = ctrlc::set_handler(move || handler.store(true, Ordering::SeqCst));
+        flag
+    })
+    .clone()
+}
+
+/// What a run writes, frame by frame.
+struct Output<'a, const D: usize> {
+    dir: PathBuf,
+    scene: &'a Scene,
+    frames: Vec<(f64, String)>,
+    diagnostics: String,
+    front: Option<FrontTracker>,
+}
+
+const DIAGNOSTICS: &str = "diagnostics.csv";
+const SERIES: &str = "frames.pvd";
+const CHECKPOINT: &str = "checkpoint.bin";
+
+impl<'a, const D: usize> Output<'a, D> {
+    fn new(dir: &Path, scene: &'a Scene, sim: &Simulation<D>, restart_time: Option<f64>) -> anyhow::Result<Self> {
+        std::fs::create_dir_all(dir.join("frames"))
+            .with_context(|| format!("--out {}: cannot create the run directory", dir.display()))?;
+        let axes = sph::io::AXES[..D].iter().map(|a| format!("momentum_{a}")).collect::<Vec<_>>().join(",");
+        let mut diagnostics = format!("t,dt,kinetic_energy,potential_energy,{axes},max_density_error,particles\n");
+        let mut frames = Vec::new();
+        let front = scene
+            .analysis
+            .dam_break_column_width
+            .map(|a| FrontTracker::new(a, sim.model.gravity.norm(), sim.model.spacing, fluid_xz(sim)));
+        let mut front = front;
+        if let Some(t0) = restart_time {
+            // Keep what the interrupted run wrote up to the checkpoint.
+            let keep = |t: f64| t <= t0 * (1.0 + 1e-12);
+            if let Ok(old) = std::fs::read_to_string(dir.join(DIAGNOSTICS)) {
+                for line in old.lines().skip(1) {
+                    if line.split(',').next().and_then(|t| t.parse::<f64>().ok()).is_some_and(keep) {
+                        diagnostics.push_str(line);
+                        diagnostics.push('\n');
+                    }
+                }
+            }
+            if let Ok(old) = std::fs::read_to_string(dir.join(SERIES)) {
+                for line in old.lines().filter(|l| l.contains("<DataSet")) {
+                    let attr = |k: &str| line.split(&format!("{k}=\"")).nth(1).and_then(|s| s.split('"').next());
+                    if let (Some(t), Some(f)) = (attr("timestep").and_then(|t| t.parse::<f64>().ok()), attr("file"))
+                        && keep(t)
+                    {
+                        frames.push((t, f.to_string()));
+                    }
+                }
+            }
+            if let (Some(tracker), Ok(old)) = (front.as_mut(), std::fs::read_to_string(dir.join("front.csv"))) {
+                let scale = (2.0 * tracker.gravity / tracker.column_width).sqrt();
+                for line in old.lines().skip(1) {
+                    if let Some((t, z)) = line.split_once(',')
+                        && let (Ok(t), Ok(z)) = (t.parse::<f64>(), z.parse::<f64>())
+                        && keep(t / scale)
+                    {
+                        tracker.front.push((t, z));
+                    }
+                }
+            }
+        }
+        Ok(Self { dir: dir.to_path_buf(), scene, frames, diagnostics, front })
+    }
+
+    /// Writes frame `k` of the current state.
+    fn frame(&mut self, sim: &Simulation<D>, k: u64) -> anyhow::Result<()> {
+        let out = &self.scene.output;
+        let stem = format!("frames/frame_{k:05}");
+        let p = &sim.particles;
+        if out.vtk {
+            let flat = |v: &[sph::math::Vector<D>]| v.iter().flat_map(|x| x.0).collect::<Vec<f64>>();
+            let ids: Vec<i64> = p.id.iter().map(|&i| i as i64).collect();
+            let walls: Vec<i64> = sim.wall.iter().map(|&w| w as i64).collect();
+            let (position, velocity, acceleration) = (flat(&p.position), flat(&p.velocity), flat(&sim.acceleration));
+            let bytes = vtk::unstructured_grid(
+                &position,
+                D,
+                &[
+                    Field::Vector("velocity", &velocity, D),
+                    Field::Vector("acceleration", &acceleration, D),
+                    Field::Scalar("density", &p.density),
+                    Field::Scalar("pressure", &p.pressure),
+                    Field::Scalar("mass", &p.mass),
+                    Field::Integer("id", &ids),
+                    Field::Integer("wall", &walls),
+                ],
+            );
+            write_file(&self.dir.join(format!("{stem}.vtu")), bytes).context("writing a VTK frame")?;
+            self.frames.push((sim.time, format!("{stem}.vtu")));
+            write_file(&self.dir.join(SERIES), vtk::collection(&self.frames)).context("writing frames.pvd")?;
+        }
+        if out.csv {
+            write_file(&self.dir.join(format!("{stem}.csv")), particle_csv::to_string(p))
+                .context("writing a CSV frame")?;
+        }
+        if out.text {
+            write_file(&self.dir.join(format!("{stem}.txt")), particle_text::to_string(p))
+                .context("writing a text frame")?;
+        }
+        if out.png != FrameColour::None {
+            self.picture(sim, &self.dir.join(format!("{stem}.png")))?;
+        }
+        self.diagnostics_row(&sim.diagnostics());
+        write_file(&self.dir.join(DIAGNOSTICS), &self.diagnostics).context("writing diagnostics.csv")?;
+        if let Some(tracker) = self.front.as_mut() {
+            tracker.record(sim.time, fluid_xz(sim));
+            write_file(&self.dir.join("front.csv"), tracker.csv()).context("writing front.csv")?;
+        }
+        Ok(())
+    }
+
+    fn diagnostics_row(&mut self, d: &Diagnostics<D>) {
+        let s = &mut self.diagnostics;
+        for v in [d.time, d.dt, d.kinetic_energy, d.potential_energy]
+            .into_iter()
+            .chain(d.momentum.0)
+            .chain([d.max_density_error])
+        {
+            push_f64(s, v);
+            s.push(',');
+        }
+        s.push_str(&d.fluid_particles.to_string());
+        s.push('\n');
+    }
+
+    /// The fluid coloured by speed or pressure over the walls in grey: the
+    /// plane in 2D, the side view (x, z) in 3D, x against y = 0 in 1D.
+    fn picture(&self, sim: &Simulation<D>, path: &Path) -> anyhow::Result<()> {
+        let p = &sim.particles;
+        let by_pressure = self.scene.output.png == FrameColour::Pressure;
+        let up = D - 1;
+        let coords = |i: usize| (p.position[i][0], if D == 1 { 0.0 } else { p.position[i][up] });
+        // In 3D, draw the far side (large y) first.
+        let mut order: Vec<usize> = (0..p.len()).collect();
+        if D == 3 {
+            order.sort_by(|&a, &b| p.position[b][1].total_cmp(&p.position[a][1]));
+        }
+        let points = order
+            .iter()
+            .filter(|&&i| !sim.wall[i])
+            .map(|&i| {
+                let (x, y) = coords(i);
+                (x, y, if by_pressure { p.pressure[i] } else { p.velocity[i].norm() })
+            })
+            .collect();
+        let background = order.iter().filter(|&&i| sim.wall[i]).map(|&i| coords(i)).collect();
+        let (lo, hi) = (sim.domain.min(), sim.domain.max());
+        let plot = ColourPlot {
+            title: format!("{}, t = {:.4} s", self.scene.name_or("sph run"), sim.time),
+            x_label: "x (m)".into(),
+            y_label: if D == 3 { "z (m)".into() } else { "y (m)".into() },
+            colour_label: if by_pressure { "pressure (Pa)".into() } else { "speed (m/s)".into() },
+            points,
+            x_range: (lo[0], hi[0]),
+            y_range: if D == 1 { (-0.5, 0.5) } else { (lo[up], hi[up]) },
+            value_range: None,
+            background,
+        };
+        Ok(colour_plot(path, &plot)?)
+    }
+}
+
+/// The fluid's (x, height) positions, height along the last axis.
+fn fluid_xz<const D: usize>(sim: &Simulation<D>) -> impl Iterator<Item = (f64, f64)> + '_ {
+    let p = &sim.particles;
+    (0..p.len()).filter(|&i| !sim.wall[i]).map(|i| (p.position[i][0], p.position[i][D - 1]))
+}
+
+fn run_in<const D: usize>(
+    scene: &Scene,
+    text: &str,
+    label: &str,
+    dir: &Path,
+    end_time: f64,
+    state: Option<RunState>,
+) -> anyhow::Result<()> {
+    let restart_time = state.as_ref().map(|s| s.time);
+    let (mut sim, mut next_frame) = match &state {
+        Some(s) => (Simulation::<D>::from_state(s, scene)?, s.next_frame),
+        None => (Simulation::<D>::from_scene(scene)?, 0),
+    };
+    // The front is measured from where the fluid started, before any restart.
+    let start_state = if restart_time.is_some() { Some(Simulation::<D>::from_scene(scene)?) } else { None };
+    let mut output = Output::new(dir, scene, start_state.as_ref().unwrap_or(&sim), restart_time)?;
+    write_file(&dir.join("scene.toml"), text).context("writing scene.toml")?;
+    let (fluid, walls) = (sim.fluid_count(), sim.wall_count());
+    println!(
+        "sph run {label}: {D}D, {fluid} fluid and {walls} wall particles, dx = {} m, H = {} m, {} kernel, c0 = {:.3} m/s, to t = {end_time} s, into {}",
+        sim.model.spacing,
+        sim.model.support_radius,
+        sim.model.kernel,
+        sim.model.eos.reference_sound_speed(),
+        dir.display()
+    );
+    if let Some(t) = restart_time {
+        println!("continuing from t = {t} s, step {}", sim.step);
+    }
+    let interval = scene.output.interval;
+    let stop = interrupted();
+    let checkpoint_every = scene.output.checkpoint_every;
+    let checkpoint = dir.join(CHECKPOINT);
+    let bar = progress::bar((end_time * 1e6).round() as u64, "µs simulated");
+    let started = Instant::now();
+    let start_step = sim.step;
+    if sim.time <= 0.0 && next_frame == 0 {
+        output.frame(&sim, 0)?;
+        next_frame = 1;
+    }
+    let mut removed = 0usize;
+    while sim.time < end_time * (1.0 - 1e-12) {
+        let report = match sim.step(end_time) {
+            Ok(r) => r,
+            Err(e) => {
+                bar.finish_and_clear();
+                let kept = if checkpoint.exists() {
+                    format!("; the last good checkpoint is {}", checkpoint.display())
+                } else {
+                    String::new()
+                };
+                bail!("the run stopped: {e}{kept}");
+            }
+        };
+        if !report.removed.is_empty() {
+            removed += report.removed.len();
+            let shown: Vec<String> = report.removed.iter().take(8).map(u64::to_string).collect();
+            bar.suspend(|| {
+                eprintln!(
+                    "warning: t = {:.6} s: {} fluid particle(s) left the domain and were removed (ids {}{})",
+                    sim.time,
+                    report.removed.len(),
+                    shown.join(", "),
+                    if report.removed.len() > 8 { ", …" } else { "" }
+                )
+            });
+        }
+        if sim.time >= next_frame as f64 * interval * (1.0 - 1e-9) || sim.time >= end_time * (1.0 - 1e-12) {
+            output.frame(&sim, next_frame)?;
+            next_frame += 1;
+        }
+        let steps = sim.step - start_step;
+        if checkpoint_every > 0 && steps.is_multiple_of(checkpoint_every) {
+            sim.to_state(text, next_frame).write(&checkpoint)?;
+        }
+        if stop.load(Ordering::SeqCst) {
+            bar.finish_and_clear();
+            sim.to_state(text, next_frame).write(&checkpoint)?;
+            bail!(
+                "interrupted at t = {} s, step {}: checkpoint written to {}; continue with `sph run --restart {}`",
+                sim.time,
+                sim.step,
+                checkpoint.display(),
+                checkpoint.display()
+            );
+        }
+        bar.set_position((sim.time * 1e6).round() as u64);
+        if steps.is_multiple_of(20) {
+            let rate = steps as f64 / started.elapsed().as_secs_f64().max(1e-9);
+            bar.set_message(format!("t = {:.5} s, {rate:.0} steps/s", sim.time));
+        }
+    }
+    bar.finish_and_clear();
+    sim.to_state(text, next_frame).write(&checkpoint)?;
+    let wall_time = started.elapsed().as_secs_f64();
+    let steps = sim.step - start_step;
+    let d = sim.diagnostics();
+    let t = sim.timings;
+    let total = (t.search + t.density + t.forces + t.integrate).max(1e-12);
+    let mut summary = format!(
+        "finished {label}: t = {:.6} s in {steps} steps, {wall_time:.1} s wall time, {:.3} µs per fluid particle-step\n\
+         time: search {:.0}%, density {:.0}%, forces {:.0}%, integration {:.0}%\n\
+         kinetic energy {:.6e} J, max |ρ/ρ₀ − 1| = {:.4}, {} fluid particles ({removed} removed), frames in {}\n",
+        sim.time,
+        wall_time * 1e6 / (steps.max(1) as f64 * fluid.max(1) as f64),
+        100.0 * t.search / total,
+        100.0 * t.density / total,
+        100.0 * t.forces / total,
+        100.0 * t.integrate / total,
+        d.kinetic_energy,
+        d.max_density_error,
+        d.fluid_particles,
+        dir.join("frames").display(),
+    );
+    if let Some(tracker) = &output.front {
+        tracker.plot(&dir.join("front.png"), label)?;
+        let rows = tracker.comparison(2.5);
+        summary.push_str(
+            "surge front against Koshizuka & Oka (1996), T = t√(2g/a) ≤ 2.5:\n      T   Z exp   Z sph   deviation\n",
+        );
+        for (t, ze, zs, dev) in &rows {
+            summary.push_str(&format!("  {t:5.3}  {ze:6.3}  {zs:6.3}  {:+8.1}%\n", 100.0 * dev));
+        }
+        let worst = rows.iter().map(|r| r.3.abs()).fold(0.0, f64::max);
+        summary.push_str(&format!("largest deviation {:.1}% (front.csv, front.png)\n", 100.0 * worst));
+    }
+    print!("{summary}");
+    write_file(&dir.join("summary.txt"), &summary).context("writing summary.txt")?;
+    Ok(())
+}

@@ -1,0 +1,105 @@
+//! Time integration: the schemes and the adaptive time step.
+//!
+//! - **Leapfrog** (kick–drift–kick): `v ← v + a dt/2`, `x ← x + v dt`, new
+//!   rates, `v ← v + a dt/2`; second order, symplectic, reversible.
+//! - **Symplectic Euler**: `v ← v + a dt`, `x ← x + v dt`, new rates; first order.
+//!
+//! Densities integrated by the continuity equation follow the velocities.
+//!
+//! The step is the smallest of the limits ([`TimeStep`]), with `dx` the
+//! particle spacing: CFL `dt ≤ C_cfl dx/(c₀ + v_max)`, force
+//! `dt ≤ C_f √(dx/a_max)`, viscous `dt ≤ C_v dx²/ν`.
+
+use crate::scene::IntegratorKind;
+
+/// The factors and inputs of the adaptive time step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TimeStep {
+    /// `C_cfl` in (0, 1].
+    pub cfl: f64,
+    /// `C_f` in (0, 1].
+    pub force: f64,
+    /// `C_v` in (0, 1].
+    pub viscous: f64,
+    /// Largest step (s).
+    pub max_dt: f64,
+    /// Particle spacing `dx` (m).
+    pub spacing: f64,
+    /// Reference speed of sound `c₀` (m/s).
+    pub sound_speed: f64,
+    /// Kinematic viscosity `ν` (m²/s), if any.
+    pub kinematic_viscosity: Option<f64>,
+}
+
+impl TimeStep {
+    /// The step for the largest speed `v_max` and acceleration `a_max`.
+    pub fn dt(&self, max_speed: f64, max_acceleration: f64) -> f64 {
+        let dx = self.spacing;
+        let mut dt = self.cfl * dx / (self.sound_speed + max_speed);
+        if max_acceleration > 0.0 {
+            dt = dt.min(self.force * (dx / max_acceleration).sqrt());
+        }
+        if let Some(nu) = self.kinematic_viscosity.filter(|&nu| nu > 0.0) {
+            dt = dt.min(self.viscous * dx * dx / nu);
+        }
+        dt.min(self.max_dt)
+    }
+}
+
+/// How much of the step each kick takes: leapfrog kicks twice by half a step,
+/// symplectic Euler once by a whole step before the drift.
+pub fn kicks(kind: IntegratorKind) -> (f64, f64) {
+    match kind {
+        IntegratorKind::Leapfrog => (0.5, 0.5),
+        IntegratorKind::SymplecticEuler => (1.0, 0.0),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_smallest_limit_wins() {
+        let ts = TimeStep {
+            cfl: 0.25,
+            force: 0.25,
+            viscous: 0.125,
+            max_dt: 1.0,
+            spacing: 0.01,
+            sound_speed: 20.0,
+            kinematic_viscosity: None,
+        };
+        assert_eq!(ts.dt(0.0, 0.0), 0.25 * 0.01 / 20.0);
+        assert_eq!(ts.dt(0.0, 1e6), 0.25 * (0.01f64 / 1e6).sqrt());
+        let viscous = TimeStep { kinematic_viscosity: Some(1.0), ..ts };
+        assert_eq!(viscous.dt(0.0, 0.0), 0.125 * 1e-4);
+        assert_eq!(TimeStep { max_dt: 1e-9, ..ts }.dt(0.0, 0.0), 1e-9);
+        assert_eq!(kicks(IntegratorKind::Leapfrog), (0.5, 0.5));
+    }
+
+    /// A harmonic oscillator: leapfrog keeps the energy bounded and is second
+    /// order; symplectic Euler is first order.
+    #[test]
+    fn schemes_have_their_order() {
+        let run = |kind: IntegratorKind, dt: f64| {
+            let (first, second) = kicks(kind);
+            let (mut x, mut v) = (1.0f64, 0.0f64);
+            let mut a = -x;
+            let steps = (2.0 * std::f64::consts::PI / dt).round() as usize;
+            for _ in 0..steps {
+                v += a * first * dt;
+                x += v * dt;
+                a = -x;
+                v += a * second * dt;
+            }
+            (x - 1.0).abs() + v.abs()
+        };
+        for kind in [IntegratorKind::Leapfrog, IntegratorKind::SymplecticEuler] {
+            let (coarse, fine) = (run(kind, 0.01), run(kind, 0.005));
+            let order = (coarse / fine).log2();
+            let expect = if kind == IntegratorKind::Leapfrog { 2.0 } else { 1.0 };
+            assert!((order - expect).abs() < 0.3, "{kind:?}: order {order}");
+        }
+    }
+}

@@ -1,0 +1,10 @@
+//! Gravity as a body acceleration `g` (m/s²) on every fluid particle, the same
+//! as the report's body force `ρ_i g` per unit volume.
+
+use crate::math::Vector;
+
+/// The acceleration of gravity `g`.
+#[inline(always)]
+pub fn acceleration<const D: usize>(g: Vector<D>) -> Vector<D> {
+    g
+}

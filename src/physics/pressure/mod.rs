@@ -1,0 +1,43 @@
+//! Pressure forces, one file per formulation, chosen by name in the scene.
+//!
+//! - `monaghan-1992` ([`monaghan1992`]): `a_i = −Σ m_j (p_i/ρ_i² + p_j/ρ_j²) ∇_i W_ij`,
+//!   antisymmetric in the pair: conserves momentum to round-off. The default.
+//! - `muller-2003` ([`muller2003`]): the report's symmetric form,
+//!   `a_i = −(1/ρ_i) Σ m_j (p_i + p_j)/(2 ρ_j) ∇W_spiky(r_ij)`, with the spiky
+//!   kernel whatever the scene's kernel; it conserves momentum only for equal
+//!   densities.
+
+pub mod monaghan1992;
+pub mod muller2003;
+
+use super::pair::Pair;
+use crate::math::Vector;
+
+/// A pressure formulation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Pressure {
+    /// Monaghan (1992), momentum conserving.
+    #[serde(rename = "monaghan-1992")]
+    Monaghan1992,
+    /// Müller, Charypar & Gross (2003), symmetric with the spiky kernel.
+    #[serde(rename = "muller-2003")]
+    Muller2003,
+}
+
+impl Pressure {
+    /// The acceleration of `i` due to `j`. `spiky_grad` is `∇_i W_spiky(r_ij)`,
+    /// used by the Müller form only.
+    #[inline(always)]
+    pub fn acceleration<const D: usize>(&self, pair: &Pair<D>, spiky_grad: impl FnOnce() -> Vector<D>) -> Vector<D> {
+        match self {
+            Pressure::Monaghan1992 => monaghan1992::acceleration(pair),
+            Pressure::Muller2003 => muller2003::acceleration(pair, spiky_grad()),
+        }
+    }
+
+    /// Whether the form needs the spiky kernel's gradient.
+    pub fn uses_spiky(&self) -> bool {
+        matches!(self, Pressure::Muller2003)
+    }
+}

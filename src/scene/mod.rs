@@ -1,0 +1,499 @@
+//! Scenes: the TOML description of a simulation, its validation, and the
+//! built-in scenes.
+//!
+//! Every key, its unit and its valid range (SI units throughout):
+//!
+//! ```toml
+//! name = "dam-break-2d"        # optional label
+//! dimension = 2                # 1, 2 or 3
+//! end_time = 0.35              # s, > 0
+//!
+//! [particles]
+//! spacing = 0.004              # m, > 0: the lattice spacing dx of fluid and walls
+//! support_ratio = 2.0          # H/dx, ≥ √dimension (H the kernel's support radius)
+//! kernel = "wendland-c2"       # any density kernel (not "viscosity")
+//! rest_density = 1000.0        # kg/m³, > 0
+//!
+//! [domain]                     # the region particles may occupy
+//! min = [-0.1, -0.1]           # m
+//! max = [0.7, 0.6]             # m, > min
+//! periodic = [false, false]    # per axis (default: none); H must stay < L/2
+//!
+//! gravity = [0.0, -9.81]       # m/s², a body acceleration (default 0)
+//!
+//! [[fluid]]                    # blocks of fluid on the lattice, any number ≥ 1
+//! min = [0.0, 0.0]             # m
+//! max = [0.146, 0.292]         # m
+//! hydrostatic = true           # start at hydrostatic pressure below the block top (needs gravity)
+//! [fluid.velocity]             # optional initial velocity
+//! type = "uniform"             # "uniform" (value, m/s) or "taylor-green" (amplitude, m/s; 2D)
+//! value = [0.0, 0.0]
+//!
+//! [[wall]]                     # solid boxes filled with wall particles
+//! min = [-0.012, -0.012]
+//! max = [0.596, 0.0]
+//!
+//! [[container]]                # walls around a box, `thickness` thick (default: ⌈H/dx⌉ layers)
+//! inner_min = [0.0, 0.0]
+//! inner_max = [0.584, 0.4]
+//! open_top = true              # no wall above (along the last axis)
+//!
+//! [boundary]
+//! no_slip = true               # no-slip walls (else free slip) for viscous terms
+//!
+//! [equation_of_state]
+//! type = "tait"                # "linear" | "tait" | "ideal-gas"
+//! sound_speed = 25.0           # m/s, > 0 (tait; default 10 × max_speed)
+//! max_speed = 2.5              # m/s, > 0: expected largest flow speed (tait without sound_speed)
+//! gamma = 7.0                  # > 1 (tait: default 7; ideal-gas: default 1.4)
+//! stiffness = 400.0            # Pa·m³/kg, > 0 (linear)
+//! internal_energy = 1.0        # J/kg, > 0 (ideal-gas)
+//! background_pressure = 0.0    # Pa, ≥ 0 (linear, tait): added to p, against tensile instability
+//!
+//! [density]
+//! method = "continuity"        # "continuity" | "summation"
+//! diffusion = 0.1              # δ of δ-SPH in [0, 1] (continuity only; 0 = off)
+//!
+//! [pressure]
+//! type = "monaghan-1992"       # "monaghan-1992" | "muller-2003"
+//!
+//! [viscosity]
+//! type = "artificial"          # "none" | "artificial" | "morris-1997" | "muller-2003"
+//! alpha = 0.02                 # ≥ 0 (artificial)
+//! beta = 0.0                   # ≥ 0 (artificial)
+//! dynamic_viscosity = 1e-3     # Pa·s, > 0 (morris-1997, muller-2003)
+//!
+//! [xsph]
+//! epsilon = 0.0                # in [0, 1]; 0 = off
+//!
+//! [shifting]                   # particle shifting (Lind et al. 2012), flows without free surface
+//! factor = 0.0                 # A in [0, 100]; 0 = off
+//!
+//! [remeshing]                  # remeshed SPH (Chaniotis et al. 2002): fully periodic boxes of fluid only
+//! every = 0                    # steps between remeshings onto the initial lattice; 0 = off
+//!
+//! [integrator]
+//! type = "leapfrog"            # "leapfrog" (kick-drift-kick) | "symplectic-euler"
+//! cfl = 0.25                   # in (0, 1]: dt ≤ cfl·dx/(c₀ + v_max)
+//! force = 0.25                 # in (0, 1]: dt ≤ force·√(dx/a_max)
+//! viscous = 0.125              # in (0, 1]: dt ≤ viscous·dx²/ν
+//! max_dt = 1e-3                # s, > 0 (optional)
+//!
+//! [output]
+//! interval = 0.01              # s of simulated time between frames, > 0
+//! vtk = true                   # VTK files and a .pvd series (ParaView)
+//! png = "speed"                # "speed" | "pressure" | "none"
+//! csv = false                  # CSV snapshots
+//! text = false                 # text snapshots (the report's layout)
+//! checkpoint_every = 2000      # steps between checkpoints (0: only at the end and on Ctrl-C)
+//! max_density_error = 0.2      # stop when max |ρ/ρ₀ − 1| exceeds this, in (0, 10]
+//! reorder_every = 20           # steps between z-order reorderings of the particles (0: never)
+//!
+//! [analysis]                   # optional
+//! dam_break_column_width = 0.146   # m: track the surge front and compare with Koshizuka & Oka (1996)
+//! ```
+//!
+//! Unknown keys and out-of-range values are refused with the key's path.
+
+mod schema;
+
+pub use schema::*;
+
+use crate::kernels::Kernel;
+use thiserror::Error;
+
+/// A scene that cannot be used, with the key's path and what is allowed.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum SceneError {
+    /// The text is not valid TOML or does not fit the schema.
+    #[error("{source_name}: {message}")]
+    Parse {
+        /// The file or scene name.
+        source_name: String,
+        /// What is wrong, with the key path.
+        message: String,
+    },
+    /// A value out of its range.
+    #[error("{source_name}: `{key}`: {message}")]
+    Invalid {
+        /// The file or scene name.
+        source_name: String,
+        /// The key's path.
+        key: String,
+        /// The value and what is allowed.
+        message: String,
+    },
+    /// No built-in scene of that name and no such file.
+    #[error("no scene `{0}`: not a file, and not one of the built-in scenes: {names}", names = BUILT_IN.iter().map(|b| b.0).collect::<Vec<_>>().join(", "))]
+    Unknown(String),
+}
+
+/// The built-in scenes: name, description, TOML.
+pub const BUILT_IN: [(&str, &str, &str); 5] = [
+    (
+        "dam-break-2d",
+        "collapse of a water column 0.146 m × 0.292 m (Koshizuka & Oka 1996), 2D",
+        include_str!("../../scenes/dam-break-2d.toml"),
+    ),
+    ("dam-break-3d", "the same column across a 3D tank, 0.146 m deep", include_str!("../../scenes/dam-break-3d.toml")),
+    (
+        "hydrostatic-2d",
+        "water at rest in a tank: pressure against ρ₀ g depth",
+        include_str!("../../scenes/hydrostatic-2d.toml"),
+    ),
+    (
+        "taylor-green-2d",
+        "the decaying Taylor–Green vortex in a periodic box",
+        include_str!("../../scenes/taylor-green-2d.toml"),
+    ),
+    ("poiseuille-2d", "flow between plates driven by a body force", include_str!("../../scenes/poiseuille-2d.toml")),
+];
+
+impl Scene {
+    /// Parses and validates a scene; `source_name` names it in messages.
+    pub fn parse(text: &str, source_name: &str) -> Result<Self, SceneError> {
+        let parse_error = |message: String| SceneError::Parse { source_name: source_name.to_string(), message };
+        let deserializer = toml::de::Deserializer::parse(text).map_err(|e| parse_error(one_line(&e.to_string())))?;
+        let scene: Scene = serde_path_to_error::deserialize(deserializer).map_err(|e| {
+            let path = e.path().to_string();
+            let inner = one_line(&e.into_inner().to_string());
+            parse_error(if path == "." { inner } else { format!("`{path}`: {inner}") })
+        })?;
+        scene.validate().map_err(|(key, message)| SceneError::Invalid {
+            source_name: source_name.to_string(),
+            key,
+            message,
+        })?;
+        Ok(scene)
+    }
+
+    /// A built-in scene by name, or a scene file by path.
+    pub fn load(name_or_path: &str) -> Result<(Self, String), SceneError> {
+        if let Some((name, _, text)) = BUILT_IN.iter().find(|b| b.0 == name_or_path) {
+            return Ok((Self::parse(text, name)?, text.to_string()));
+        }
+        let path = std::path::Path::new(name_or_path);
+        if path.is_file() {
+            let text = std::fs::read_to_string(path).map_err(|e| SceneError::Parse {
+                source_name: name_or_path.to_string(),
+                message: format!("cannot read: {e}"),
+            })?;
+            return Ok((Self::parse(&text, name_or_path)?, text));
+        }
+        Err(SceneError::Unknown(name_or_path.to_string()))
+    }
+
+    /// The scene's name: `name`, or the given fallback.
+    pub fn name_or<'a>(&'a self, fallback: &'a str) -> &'a str {
+        self.name.as_deref().unwrap_or(fallback)
+    }
+
+    /// The kernel's support radius `H = support_ratio · spacing` (m).
+    pub fn support_radius(&self) -> f64 {
+        self.particles.support_ratio * self.particles.spacing
+    }
+
+    /// Checks every range; returns the key path and message of the first failure.
+    fn validate(&self) -> Result<(), (String, String)> {
+        let fail = |key: &str, message: String| Err((key.to_string(), message));
+        let d = self.dimension;
+        if !(1..=3).contains(&d) {
+            return fail("dimension", format!("must be 1, 2 or 3, got {d}"));
+        }
+        positive("end_time", self.end_time)?;
+        let p = &self.particles;
+        positive("particles.spacing", p.spacing)?;
+        positive("particles.rest_density", p.rest_density)?;
+        let min_ratio = (d as f64).sqrt();
+        if !(p.support_ratio.is_finite() && p.support_ratio >= min_ratio) {
+            return fail(
+                "particles.support_ratio",
+                format!(
+                    "H/spacing = {} is too small for the {} kernel in {d}D: it must be ≥ √{d} = {min_ratio:.3}, so that a particle's support reaches its diagonal lattice neighbours",
+                    p.support_ratio, p.kernel
+                ),
+            );
+        }
+        if !p.kernel.is_finite_at_origin() {
+            return fail(
+                "particles.kernel",
+                format!("the {} kernel cannot estimate densities; choose one of the others", p.kernel),
+            );
+        }
+        vector("domain.min", &self.domain.min, d)?;
+        vector("domain.max", &self.domain.max, d)?;
+        for k in 0..d {
+            if self.domain.max[k] <= self.domain.min[k] {
+                return fail(
+                    "domain.max",
+                    format!(
+                        "must exceed domain.min on every axis; axis {k}: {} ≤ {}",
+                        self.domain.max[k], self.domain.min[k]
+                    ),
+                );
+            }
+        }
+        if let Some(periodic) = &self.domain.periodic {
+            if periodic.len() != d {
+                return fail("domain.periodic", format!("needs {d} entries, got {}", periodic.len()));
+            }
+            let h = self.support_radius();
+            for (k, &is_periodic) in periodic.iter().enumerate() {
+                let length = self.domain.max[k] - self.domain.min[k];
+                if is_periodic && h >= 0.5 * length {
+                    return fail(
+                        "domain.periodic",
+                        format!("axis {k} is periodic with L = {length} m, so H = {h} m must be < L/2"),
+                    );
+                }
+            }
+        }
+        if let Some(g) = &self.gravity {
+            vector("gravity", g, d)?;
+        }
+        if self.fluid.is_empty() {
+            return fail("fluid", "at least one [[fluid]] block is needed".into());
+        }
+        for (i, f) in self.fluid.iter().enumerate() {
+            let key = |k: &str| format!("fluid[{i}].{k}");
+            vector(&key("min"), &f.min, d)?;
+            vector(&key("max"), &f.max, d)?;
+            boxed(&key("max"), &f.min, &f.max)?;
+            inside(&key("max"), &f.min, &f.max, &self.domain)?;
+            if f.hydrostatic && self.gravity.as_ref().is_none_or(|g| g.iter().all(|&x| x == 0.0)) {
+                return fail(&key("hydrostatic"), "needs a non-zero `gravity`".into());
+            }
+            match &f.velocity {
+                Some(InitialVelocity::Uniform { value }) => vector(&key("velocity.value"), value, d)?,
+                Some(InitialVelocity::TaylorGreen { amplitude }) => {
+                    finite(&key("velocity.amplitude"), *amplitude)?;
+                    if d != 2 {
+                        return fail(&key("velocity.type"), format!("taylor-green is a 2D field, the scene is {d}D"));
+                    }
+                }
+                None => {}
+            }
+        }
+        for (i, w) in self.wall.iter().enumerate() {
+            let key = |k: &str| format!("wall[{i}].{k}");
+            vector(&key("min"), &w.min, d)?;
+            vector(&key("max"), &w.max, d)?;
+            boxed(&key("max"), &w.min, &w.max)?;
+        }
+        for (i, c) in self.container.iter().enumerate() {
+            let key = |k: &str| format!("container[{i}].{k}");
+            vector(&key("inner_min"), &c.inner_min, d)?;
+            vector(&key("inner_max"), &c.inner_max, d)?;
+            boxed(&key("inner_max"), &c.inner_min, &c.inner_max)?;
+            if let Some(t) = c.thickness {
+                positive(&key("thickness"), t)?;
+                if t < self.support_radius() {
+                    return fail(
+                        &key("thickness"),
+                        format!(
+                            "{t} m is thinner than the support radius H = {} m: fluid near the wall would miss wall particles",
+                            self.support_radius()
+                        ),
+                    );
+                }
+            }
+        }
+        // Fluid must not overlap a wall.
+        let walls = self.wall_boxes();
+        for (i, f) in self.fluid.iter().enumerate() {
+            for (name, w) in &walls {
+                let (lo, hi) = (&w.min, &w.max);
+                let overlap = (0..d).all(|k| f.min[k] < hi[k] - 1e-12 && lo[k] < f.max[k] - 1e-12);
+                if overlap {
+                    return fail(
+                        &format!("fluid[{i}]"),
+                        format!("overlaps {name} ([{lo:?}, {hi:?}]); fluid and walls must not share space"),
+                    );
+                }
+            }
+        }
+        self.equation_of_state.validate()?;
+        let dens = &self.density;
+        if !(0.0..=1.0).contains(&dens.diffusion) {
+            return fail("density.diffusion", format!("δ must be in [0, 1], got {}", dens.diffusion));
+        }
+        if dens.diffusion > 0.0 && dens.method == DensityMethod::Summation {
+            return fail(
+                "density.diffusion",
+                "density diffusion applies to the continuity equation; set method = \"continuity\" or diffusion = 0"
+                    .into(),
+            );
+        }
+        self.viscosity.validate()?;
+        if !(0.0..=1.0).contains(&self.xsph.epsilon) {
+            return fail("xsph.epsilon", format!("must be in [0, 1], got {}", self.xsph.epsilon));
+        }
+        if !(0.0..=100.0).contains(&self.shifting.factor) {
+            return fail("shifting.factor", format!("must be in [0, 100], got {}", self.shifting.factor));
+        }
+        if self.remeshing.every > 0 {
+            let periodic = self.domain.periodic.as_ref().is_some_and(|p| p.iter().all(|&x| x));
+            if !periodic || !self.wall.is_empty() || !self.container.is_empty() {
+                return fail(
+                    "remeshing.every",
+                    "remeshing needs a domain periodic on every axis, filled with fluid and without walls".into(),
+                );
+            }
+        }
+        let int = &self.integrator;
+        for (key, v) in
+            [("integrator.cfl", int.cfl), ("integrator.force", int.force), ("integrator.viscous", int.viscous)]
+        {
+            if !(v > 0.0 && v <= 1.0) {
+                return fail(key, format!("must be in (0, 1], got {v}"));
+            }
+        }
+        if let Some(m) = int.max_dt {
+            positive("integrator.max_dt", m)?;
+        }
+        positive("output.interval", self.output.interval)?;
+        let e = self.output.max_density_error;
+        if !(e > 0.0 && e <= 10.0) {
+            return fail("output.max_density_error", format!("must be in (0, 10], got {e}"));
+        }
+        if let Some(a) = self.analysis.dam_break_column_width {
+            positive("analysis.dam_break_column_width", a)?;
+        }
+        Ok(())
+    }
+
+    /// Every wall box: the `[[wall]]` boxes and the slabs of each container.
+    pub fn wall_boxes(&self) -> Vec<(String, WallBox)> {
+        let d = self.dimension;
+        let mut boxes: Vec<(String, WallBox)> =
+            self.wall.iter().enumerate().map(|(i, w)| (format!("wall[{i}]"), w.clone())).collect();
+        for (i, c) in self.container.iter().enumerate() {
+            let layers = (self.support_radius() / self.particles.spacing - 1e-9).ceil();
+            let t = c.thickness.unwrap_or(layers * self.particles.spacing);
+            for k in 0..d {
+                for side in [0, 1] {
+                    if side == 1 && k == d - 1 && c.open_top {
+                        continue;
+                    }
+                    // The slab beyond face `side` of axis k, spanning the thickened box on other axes.
+                    let mut lo: Vec<f64> = c.inner_min.iter().map(|x| x - t).collect();
+                    let mut hi: Vec<f64> = c.inner_max.iter().map(|x| x + t).collect();
+                    if c.open_top && d > 1 {
+                        hi[d - 1] = c.inner_max[d - 1];
+                    }
+                    if side == 0 {
+                        hi[k] = c.inner_min[k];
+                    } else {
+                        lo[k] = c.inner_max[k];
+                    }
+                    // Slabs of lower axes already hold the edges: trim them off.
+                    for j in 0..k {
+                        lo[j] = lo[j].max(c.inner_min[j]);
+                        hi[j] = hi[j].min(c.inner_max[j]);
+                    }
+                    boxes.push((format!("container[{i}]"), WallBox { min: lo, max: hi }));
+                }
+            }
+        }
+        boxes
+    }
+}
+
+impl EquationOfStateConfig {
+    fn validate(&self) -> Result<(), (String, String)> {
+        match *self {
+            EquationOfStateConfig::Linear { stiffness, background_pressure } => {
+                positive("equation_of_state.stiffness", stiffness)?;
+                non_negative("equation_of_state.background_pressure", background_pressure)
+            }
+            EquationOfStateConfig::Tait { sound_speed, max_speed, gamma, background_pressure } => {
+                non_negative("equation_of_state.background_pressure", background_pressure)?;
+                match (sound_speed, max_speed) {
+                    (Some(c), _) => positive("equation_of_state.sound_speed", c)?,
+                    (None, Some(v)) => positive("equation_of_state.max_speed", v)?,
+                    (None, None) => {
+                        return Err((
+                            "equation_of_state.sound_speed".into(),
+                            "give sound_speed (m/s), or max_speed (m/s) to derive it as 10 × max_speed".into(),
+                        ));
+                    }
+                }
+                greater_than_one("equation_of_state.gamma", gamma)
+            }
+            EquationOfStateConfig::IdealGas { gamma, internal_energy } => {
+                greater_than_one("equation_of_state.gamma", gamma)?;
+                positive("equation_of_state.internal_energy", internal_energy)
+            }
+        }
+    }
+}
+
+impl ViscosityConfig {
+    fn validate(&self) -> Result<(), (String, String)> {
+        match *self {
+            ViscosityConfig::None => Ok(()),
+            ViscosityConfig::Artificial { alpha, beta } => {
+                non_negative("viscosity.alpha", alpha)?;
+                non_negative("viscosity.beta", beta)
+            }
+            ViscosityConfig::Morris1997 { dynamic_viscosity } | ViscosityConfig::Muller2003 { dynamic_viscosity } => {
+                positive("viscosity.dynamic_viscosity", dynamic_viscosity)
+            }
+        }
+    }
+}
+
+fn one_line(s: &str) -> String {
+    s.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+fn finite(key: &str, v: f64) -> Result<(), (String, String)> {
+    if v.is_finite() { Ok(()) } else { Err((key.into(), format!("must be a finite number, got {v}"))) }
+}
+
+fn positive(key: &str, v: f64) -> Result<(), (String, String)> {
+    if v.is_finite() && v > 0.0 { Ok(()) } else { Err((key.into(), format!("must be finite and > 0, got {v}"))) }
+}
+
+fn non_negative(key: &str, v: f64) -> Result<(), (String, String)> {
+    if v.is_finite() && v >= 0.0 { Ok(()) } else { Err((key.into(), format!("must be finite and ≥ 0, got {v}"))) }
+}
+
+fn greater_than_one(key: &str, v: f64) -> Result<(), (String, String)> {
+    if v.is_finite() && v > 1.0 { Ok(()) } else { Err((key.into(), format!("must be finite and > 1, got {v}"))) }
+}
+
+fn vector(key: &str, v: &[f64], d: usize) -> Result<(), (String, String)> {
+    if v.len() != d {
+        return Err((key.into(), format!("needs {d} components (the scene's dimension), got {}", v.len())));
+    }
+    if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+        return Err((key.into(), format!("components must be finite, got {x}")));
+    }
+    Ok(())
+}
+
+fn boxed(key: &str, min: &[f64], max: &[f64]) -> Result<(), (String, String)> {
+    match (0..min.len()).find(|&k| max[k] <= min[k]) {
+        Some(k) => {
+            Err((key.into(), format!("must exceed the box's min on every axis; axis {k}: {} ≤ {}", max[k], min[k])))
+        }
+        None => Ok(()),
+    }
+}
+
+fn inside(key: &str, min: &[f64], max: &[f64], domain: &DomainConfig) -> Result<(), (String, String)> {
+    match (0..min.len()).find(|&k| min[k] < domain.min[k] || max[k] > domain.max[k]) {
+        Some(k) => Err((
+            key.into(),
+            format!(
+                "the block [{}, {}] on axis {k} leaves the domain [{}, {}]",
+                min[k], max[k], domain.min[k], domain.max[k]
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
+#[cfg(test)]
+mod tests;

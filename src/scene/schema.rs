@@ -1,0 +1,472 @@
+//! The scene schema as serde types. Every table refuses unknown keys; the
+//! ranges are checked by [`Scene::parse`](super::Scene::parse).
+
+use crate::kernels::KernelKind;
+use crate::physics::pressure::Pressure;
+use serde::{Deserialize, Serialize};
+
+/// A whole scene. See the [module documentation](super) for every key.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// A label for messages and outputs.
+    pub name: Option<String>,
+    /// 1, 2 or 3.
+    pub dimension: usize,
+    /// Simulated time to reach (s).
+    pub end_time: f64,
+    /// Particle spacing, kernel and rest density.
+    pub particles: ParticlesConfig,
+    /// The region particles may occupy.
+    pub domain: DomainConfig,
+    /// Body acceleration (m/s²).
+    pub gravity: Option<Vec<f64>>,
+    /// Blocks of fluid.
+    #[serde(default)]
+    pub fluid: Vec<FluidBlock>,
+    /// Solid boxes of wall particles.
+    #[serde(default)]
+    pub wall: Vec<WallBox>,
+    /// Walls around a box.
+    #[serde(default)]
+    pub container: Vec<Container>,
+    /// Wall conditions.
+    #[serde(default)]
+    pub boundary: BoundaryConfig,
+    /// The equation of state.
+    #[serde(default)]
+    pub equation_of_state: EquationOfStateConfig,
+    /// How density is found.
+    #[serde(default)]
+    pub density: DensityConfig,
+    /// The pressure force.
+    #[serde(default)]
+    pub pressure: PressureConfig,
+    /// The viscous force.
+    #[serde(default)]
+    pub viscosity: ViscosityConfig,
+    /// XSPH velocity smoothing.
+    #[serde(default)]
+    pub xsph: XsphConfig,
+    /// Particle shifting.
+    #[serde(default)]
+    pub shifting: ShiftingConfig,
+    /// Remeshing.
+    #[serde(default)]
+    pub remeshing: RemeshingConfig,
+    /// Time integration.
+    #[serde(default)]
+    pub integrator: IntegratorConfig,
+    /// What to write and when.
+    #[serde(default)]
+    pub output: OutputConfig,
+    /// Scene-specific measurements.
+    #[serde(default)]
+    pub analysis: AnalysisConfig,
+}
+
+/// `[particles]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParticlesConfig {
+    /// Lattice spacing `dx` (m).
+    pub spacing: f64,
+    /// `H / dx`.
+    #[serde(default = "default_support_ratio")]
+    pub support_ratio: f64,
+    /// The smoothing kernel.
+    #[serde(default = "default_kernel")]
+    pub kernel: KernelKind,
+    /// Rest density `ρ₀` (kg/m³).
+    #[serde(default = "default_rest_density")]
+    pub rest_density: f64,
+}
+
+fn default_support_ratio() -> f64 {
+    2.0
+}
+fn default_kernel() -> KernelKind {
+    KernelKind::WendlandC2
+}
+fn default_rest_density() -> f64 {
+    1000.0
+}
+
+/// `[domain]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DomainConfig {
+    /// Lower corner (m).
+    pub min: Vec<f64>,
+    /// Upper corner (m).
+    pub max: Vec<f64>,
+    /// Periodic axes.
+    pub periodic: Option<Vec<bool>>,
+}
+
+/// `[[fluid]]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FluidBlock {
+    /// Lower corner (m).
+    pub min: Vec<f64>,
+    /// Upper corner (m).
+    pub max: Vec<f64>,
+    /// Start at the hydrostatic pressure below the block's top.
+    #[serde(default)]
+    pub hydrostatic: bool,
+    /// The initial velocity.
+    pub velocity: Option<InitialVelocity>,
+}
+
+/// `[fluid.velocity]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum InitialVelocity {
+    /// The same velocity everywhere (m/s).
+    Uniform {
+        /// The velocity (m/s).
+        value: Vec<f64>,
+    },
+    /// `u = U sin(2πx/L) cos(2πy/L)`, `v = −U cos(2πx/L) sin(2πy/L)` over the block.
+    TaylorGreen {
+        /// `U` (m/s).
+        amplitude: f64,
+    },
+}
+
+/// `[[wall]]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WallBox {
+    /// Lower corner (m).
+    pub min: Vec<f64>,
+    /// Upper corner (m).
+    pub max: Vec<f64>,
+}
+
+/// `[[container]]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Container {
+    /// Inner lower corner (m).
+    pub inner_min: Vec<f64>,
+    /// Inner upper corner (m).
+    pub inner_max: Vec<f64>,
+    /// Wall thickness (m); default ⌈H/dx⌉ layers.
+    pub thickness: Option<f64>,
+    /// No wall above (along the last axis).
+    #[serde(default = "yes")]
+    pub open_top: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// `[boundary]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoundaryConfig {
+    /// No-slip walls (else free slip).
+    #[serde(default = "yes")]
+    pub no_slip: bool,
+}
+
+impl Default for BoundaryConfig {
+    fn default() -> Self {
+        Self { no_slip: true }
+    }
+}
+
+/// `[equation_of_state]`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum EquationOfStateConfig {
+    /// `p = k (ρ − ρ₀)`.
+    Linear {
+        /// `k` (Pa·m³/kg).
+        stiffness: f64,
+        /// `p_b` (Pa).
+        #[serde(default)]
+        background_pressure: f64,
+    },
+    /// `p = B((ρ/ρ₀)^γ − 1)`.
+    Tait {
+        /// `c₀` (m/s).
+        sound_speed: Option<f64>,
+        /// Expected largest speed (m/s), for `c₀ = 10 v_max`.
+        max_speed: Option<f64>,
+        /// `γ`.
+        #[serde(default = "seven")]
+        gamma: f64,
+        /// `p_b` (Pa).
+        #[serde(default)]
+        background_pressure: f64,
+    },
+    /// `p = (γ − 1) ρ u`.
+    IdealGas {
+        /// `γ`.
+        #[serde(default = "one_point_four")]
+        gamma: f64,
+        /// `u` (J/kg).
+        internal_energy: f64,
+    },
+}
+
+fn seven() -> f64 {
+    7.0
+}
+fn one_point_four() -> f64 {
+    1.4
+}
+
+impl Default for EquationOfStateConfig {
+    fn default() -> Self {
+        Self::Tait { sound_speed: None, max_speed: None, gamma: 7.0, background_pressure: 0.0 }
+    }
+}
+
+/// How density is found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DensityMethod {
+    /// Integrate the continuity equation.
+    Continuity,
+    /// Kernel summation every step.
+    Summation,
+}
+
+/// `[density]`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DensityConfig {
+    /// The method.
+    #[serde(default = "continuity")]
+    pub method: DensityMethod,
+    /// `δ` of δ-SPH.
+    #[serde(default)]
+    pub diffusion: f64,
+}
+
+fn continuity() -> DensityMethod {
+    DensityMethod::Continuity
+}
+
+impl Default for DensityConfig {
+    fn default() -> Self {
+        Self { method: DensityMethod::Continuity, diffusion: 0.0 }
+    }
+}
+
+/// `[pressure]`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PressureConfig {
+    /// The formulation.
+    #[serde(rename = "type", default = "monaghan")]
+    pub kind: Pressure,
+}
+
+fn monaghan() -> Pressure {
+    Pressure::Monaghan1992
+}
+
+impl Default for PressureConfig {
+    fn default() -> Self {
+        Self { kind: Pressure::Monaghan1992 }
+    }
+}
+
+/// `[viscosity]`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum ViscosityConfig {
+    /// No viscosity.
+    None,
+    /// Monaghan (1992) artificial viscosity.
+    Artificial {
+        /// `α`.
+        #[serde(default = "default_alpha")]
+        alpha: f64,
+        /// `β`.
+        #[serde(default)]
+        beta: f64,
+    },
+    /// Morris et al. (1997), dynamic viscosity (Pa·s).
+    #[serde(rename = "morris-1997")]
+    Morris1997 {
+        /// `μ` (Pa·s).
+        dynamic_viscosity: f64,
+    },
+    /// Müller et al. (2003), dynamic viscosity (Pa·s).
+    #[serde(rename = "muller-2003")]
+    Muller2003 {
+        /// `μ` (Pa·s).
+        dynamic_viscosity: f64,
+    },
+}
+
+fn default_alpha() -> f64 {
+    0.02
+}
+
+impl Default for ViscosityConfig {
+    fn default() -> Self {
+        Self::Artificial { alpha: 0.02, beta: 0.0 }
+    }
+}
+
+/// `[xsph]`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct XsphConfig {
+    /// `ε`.
+    #[serde(default)]
+    pub epsilon: f64,
+}
+
+/// `[shifting]`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShiftingConfig {
+    /// `A` of Lind et al. (2012).
+    #[serde(default)]
+    pub factor: f64,
+}
+
+/// `[remeshing]`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RemeshingConfig {
+    /// Steps between remeshings (0: never).
+    #[serde(default)]
+    pub every: u64,
+}
+
+/// The time integrators.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum IntegratorKind {
+    /// Kick–drift–kick leapfrog.
+    Leapfrog,
+    /// Symplectic Euler: kick, then drift with the new velocity.
+    SymplecticEuler,
+}
+
+/// `[integrator]`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IntegratorConfig {
+    /// The scheme.
+    #[serde(rename = "type", default = "leapfrog")]
+    pub kind: IntegratorKind,
+    /// CFL factor.
+    #[serde(default = "quarter")]
+    pub cfl: f64,
+    /// Force factor.
+    #[serde(default = "quarter")]
+    pub force: f64,
+    /// Viscous factor.
+    #[serde(default = "eighth")]
+    pub viscous: f64,
+    /// Upper bound of the step (s).
+    pub max_dt: Option<f64>,
+}
+
+fn leapfrog() -> IntegratorKind {
+    IntegratorKind::Leapfrog
+}
+fn quarter() -> f64 {
+    0.25
+}
+fn eighth() -> f64 {
+    0.125
+}
+
+impl Default for IntegratorConfig {
+    fn default() -> Self {
+        Self { kind: IntegratorKind::Leapfrog, cfl: 0.25, force: 0.25, viscous: 0.125, max_dt: None }
+    }
+}
+
+/// What PNG frames show.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FrameColour {
+    /// Colour by speed.
+    Speed,
+    /// Colour by pressure.
+    Pressure,
+    /// No PNG frames.
+    None,
+}
+
+/// `[output]`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputConfig {
+    /// Simulated time between frames (s).
+    #[serde(default = "default_interval")]
+    pub interval: f64,
+    /// VTK files and a .pvd series.
+    #[serde(default = "yes")]
+    pub vtk: bool,
+    /// PNG frames.
+    #[serde(default = "speed")]
+    pub png: FrameColour,
+    /// CSV snapshots.
+    #[serde(default)]
+    pub csv: bool,
+    /// Text snapshots.
+    #[serde(default)]
+    pub text: bool,
+    /// Steps between checkpoints (0: only at the end and on Ctrl-C).
+    #[serde(default = "default_checkpoint_every")]
+    pub checkpoint_every: u64,
+    /// Stop when max |ρ/ρ₀ − 1| exceeds this.
+    #[serde(default = "default_max_density_error")]
+    pub max_density_error: f64,
+    /// Steps between z-order reorderings (0: never).
+    #[serde(default = "default_reorder_every")]
+    pub reorder_every: u64,
+}
+
+fn default_interval() -> f64 {
+    0.01
+}
+fn speed() -> FrameColour {
+    FrameColour::Speed
+}
+fn default_checkpoint_every() -> u64 {
+    2000
+}
+fn default_max_density_error() -> f64 {
+    0.2
+}
+fn default_reorder_every() -> u64 {
+    20
+}
+
+impl Default for OutputConfig {
+    fn default() -> Self {
+        Self {
+            interval: default_interval(),
+            vtk: true,
+            png: FrameColour::Speed,
+            csv: false,
+            text: false,
+            checkpoint_every: default_checkpoint_every(),
+            max_density_error: default_max_density_error(),
+            reorder_every: default_reorder_every(),
+        }
+    }
+}
+
+/// `[analysis]`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AnalysisConfig {
+    /// Track a dam-break surge front for a column of this width (m).
+    pub dam_break_column_width: Option<f64>,
+}

@@ -1,0 +1,449 @@
+//! Weakly compressible SPH: a [`Simulation`] built from a [`Scene`](crate::scene::Scene) and moved
+//! step by step.
+//!
+//! One step (see [`Simulation::step`]):
+//! ```text
+//! kick ─► drift ─► neighbour search ─► [summation density] ─► equation of state
+//!        ─► wall pressures (Adami 2012) ─► forces and density rates ─► kick
+//! ```
+//! Fluid and wall particles are stored together; `wall[i]` tells them apart.
+//! Every `reorder_every` steps all arrays are permuted along the z-order curve
+//! of the search, so that the next search finds them in its own order and
+//! neighbours are near in memory. Every parallel loop writes per particle and
+//! every sum runs in a fixed order: the result is the same, bit for bit, for
+//! any number of threads, and a run restarted from a checkpoint continues as
+//! the run that never stopped.
+
+mod build;
+mod rates;
+mod remesh;
+mod state;
+
+use crate::domain::Domain;
+use crate::integrate::{TimeStep, kicks};
+use crate::kernels::KernelKind;
+use crate::math::Vector;
+use crate::neighbours::{Method, NeighbourLists, NeighbourSearch, SearchError};
+use crate::particles::{Particles, permute_field};
+use crate::physics::eos::EquationOfState;
+use crate::physics::lind2012;
+use crate::physics::pressure::Pressure;
+use crate::physics::viscosity::Viscosity;
+use crate::scene::{DensityMethod, IntegratorKind};
+use rayon::prelude::*;
+use std::time::Instant;
+use thiserror::Error;
+
+pub use build::BuildError;
+
+/// Why a simulation stopped.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum SimulationError {
+    /// A position, velocity or density became NaN or infinite.
+    #[error("step {step}, t = {time:.6e} s: particle {id} has a non-finite {field} ({value}) at x = {position:?}")]
+    NonFinite {
+        /// The step.
+        step: u64,
+        /// The time.
+        time: f64,
+        /// The particle's id.
+        id: u64,
+        /// The field.
+        field: &'static str,
+        /// Its value, as text.
+        value: String,
+        /// The particle's position.
+        position: Vec<f64>,
+    },
+    /// The density strayed too far from the rest density.
+    #[error(
+        "step {step}, t = {time:.6e} s: particle {id} at x = {position:?} has ρ/ρ₀ − 1 = {error:.4}, beyond the bound {bound} (output.max_density_error); the run is unstable or under-resolved"
+    )]
+    DensityError {
+        /// The step.
+        step: u64,
+        /// The time.
+        time: f64,
+        /// The particle's id.
+        id: u64,
+        /// The particle's position.
+        position: Vec<f64>,
+        /// `ρ/ρ₀ − 1`.
+        error: f64,
+        /// The bound.
+        bound: f64,
+    },
+    /// The neighbour search refused the state.
+    #[error(transparent)]
+    Search(#[from] SearchError),
+}
+
+/// The physical model of a scene, resolved to numbers.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Model<const D: usize> {
+    /// The smoothing kernel.
+    pub kernel: KernelKind,
+    /// Support radius `H` (m).
+    pub support_radius: f64,
+    /// Smoothing length `h = H/2` (m), the `h` of the papers' formulas.
+    pub smoothing_length: f64,
+    /// Particle spacing `dx` (m).
+    pub spacing: f64,
+    /// Rest density `ρ₀` (kg/m³).
+    pub rest_density: f64,
+    /// Body acceleration (m/s²).
+    pub gravity: Vector<D>,
+    /// The equation of state.
+    pub eos: EquationOfState,
+    /// How density is found.
+    pub density: DensityMethod,
+    /// `δ` of δ-SPH (0 = off).
+    pub diffusion: f64,
+    /// The pressure force.
+    pub pressure: Pressure,
+    /// The viscous force.
+    pub viscosity: Viscosity,
+    /// No-slip walls.
+    pub no_slip: bool,
+    /// XSPH `ε` (0 = off).
+    pub xsph: f64,
+    /// Shifting factor `A` (0 = off).
+    pub shifting: f64,
+    /// Steps between remeshings (0 = never).
+    pub remesh_every: u64,
+    /// The integrator.
+    pub integrator: IntegratorKind,
+    /// The time-step control.
+    pub time_step: TimeStep,
+    /// Stop when max |ρ/ρ₀ − 1| exceeds this.
+    pub max_density_error: f64,
+    /// Steps between reorderings (0: never).
+    pub reorder_every: u64,
+}
+
+/// Wall-clock seconds spent in each part of the steps so far.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Timings {
+    /// Neighbour search: structure and lists.
+    pub search: f64,
+    /// Summation density, equation of state and wall pressures.
+    pub density: f64,
+    /// Forces and density rates.
+    pub forces: f64,
+    /// Kicks, drift, checks and reordering.
+    pub integrate: f64,
+}
+
+/// Totals over the fluid particles.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Diagnostics<const D: usize> {
+    /// Simulated time (s).
+    pub time: f64,
+    /// The last step (s).
+    pub dt: f64,
+    /// `Σ ½ m v²` (J).
+    pub kinetic_energy: f64,
+    /// `Σ −m g·x` (J).
+    pub potential_energy: f64,
+    /// `Σ m v` (kg·m/s).
+    pub momentum: Vector<D>,
+    /// `Σ m |v|` (kg·m/s), the scale against which momentum drift is measured.
+    pub momentum_scale: f64,
+    /// `max |ρ/ρ₀ − 1|` over the fluid.
+    pub max_density_error: f64,
+    /// Fluid particles.
+    pub fluid_particles: usize,
+}
+
+/// A simulation in progress.
+#[derive(Clone, Debug)]
+pub struct Simulation<const D: usize> {
+    /// The model.
+    pub model: Model<D>,
+    /// The box.
+    pub domain: Domain<D>,
+    /// Fluid and wall particles. For walls, `density`, `pressure` are the
+    /// values of the wall condition.
+    pub particles: Particles<D>,
+    /// Which particles are walls.
+    pub wall: Vec<bool>,
+    /// Accelerations of the last rates.
+    pub acceleration: Vec<Vector<D>>,
+    /// `dρ/dt` of the last rates (continuity).
+    pub density_rate: Vec<f64>,
+    /// XSPH velocity corrections of the last rates.
+    pub xsph: Vec<Vector<D>>,
+    /// Concentration gradients `∇C` of the last rates (for shifting).
+    pub concentration_gradient: Vec<Vector<D>>,
+    /// For walls: the velocity used in viscous terms.
+    pub wall_velocity: Vec<Vector<D>>,
+    /// Simulated time (s).
+    pub time: f64,
+    /// Steps taken.
+    pub step: u64,
+    /// The last step (s).
+    pub dt: f64,
+    /// Fluid particles removed for leaving the domain, with their ids.
+    pub removed: Vec<u64>,
+    /// Whether `acceleration` etc. hold the rates of the current state.
+    pub(crate) rates_current: bool,
+    /// Time spent so far.
+    pub timings: Timings,
+    search: NeighbourSearch<D>,
+    lists: NeighbourLists,
+    /// Scratch: sound speed per particle.
+    sound_speed: Vec<f64>,
+    /// The initial lattice of the fluid, for remeshing (empty when off).
+    lattice: Vec<Vector<D>>,
+}
+
+/// What one step did.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StepReport {
+    /// Ids of fluid particles that left the open domain and were removed.
+    pub removed: Vec<u64>,
+}
+
+impl<const D: usize> Simulation<D> {
+    /// The number of fluid particles.
+    pub fn fluid_count(&self) -> usize {
+        self.wall.iter().filter(|&&w| !w).count()
+    }
+
+    /// The number of wall particles.
+    pub fn wall_count(&self) -> usize {
+        self.wall.iter().filter(|&&w| w).count()
+    }
+
+    /// Advances by one step, up to `end_time` at most, and returns what happened.
+    pub fn step(&mut self, end_time: f64) -> Result<StepReport, SimulationError> {
+        if !self.rates_current {
+            self.compute_rates()?;
+        }
+        let start = Instant::now();
+        let (max_speed, max_acceleration) = self.maxima();
+        let mut dt = self.model.time_step.dt(max_speed, max_acceleration);
+        let remaining = end_time - self.time;
+        if remaining > 0.0 && remaining < dt {
+            dt = remaining;
+        }
+        let (first, second) = kicks(self.model.integrator);
+        self.kick(first * dt);
+        self.timings.integrate += start.elapsed().as_secs_f64();
+        self.advance_density(dt);
+        let start = Instant::now();
+        let report = self.drift(dt);
+        self.timings.integrate += start.elapsed().as_secs_f64();
+        self.compute_rates()?;
+        let start = Instant::now();
+        if second > 0.0 {
+            self.kick(second * dt);
+        }
+        self.time += dt;
+        self.step += 1;
+        self.dt = dt;
+        self.check()?;
+        self.timings.integrate += start.elapsed().as_secs_f64();
+        if self.model.remesh_every > 0 && self.step.is_multiple_of(self.model.remesh_every) {
+            let lattice = std::mem::take(&mut self.lattice);
+            let result = self.remesh(&lattice);
+            self.lattice = lattice;
+            result?;
+            return Ok(report);
+        }
+        if self.model.reorder_every > 0 && self.step.is_multiple_of(self.model.reorder_every) && self.reorder() {
+            self.refresh_lists()?;
+        }
+        Ok(report)
+    }
+
+    /// The largest fluid speed and acceleration.
+    fn maxima(&self) -> (f64, f64) {
+        let wall = &self.wall;
+        let (v2, a2) = self
+            .particles
+            .velocity
+            .par_iter()
+            .zip(&self.acceleration)
+            .zip(wall)
+            .filter(|(_, w)| !**w)
+            .map(|((v, a), _)| (v.norm_squared(), a.norm_squared()))
+            .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
+        (v2.sqrt(), a2.sqrt())
+    }
+
+    /// `v ← v + a·dt`, fluid only.
+    fn kick(&mut self, dt: f64) {
+        self.particles.velocity.par_iter_mut().zip(&self.acceleration).zip(&self.wall).for_each(|((v, a), w)| {
+            if !*w {
+                *v += *a * dt;
+            }
+        });
+    }
+
+    /// `x ← x + (v + v_xsph)·dt`, wrapped on periodic axes; fluid that leaves
+    /// the domain on an open axis is removed and reported.
+    fn drift(&mut self, dt: f64) -> StepReport {
+        let domain = self.domain;
+        let (factor, h) = (self.model.shifting, self.model.smoothing_length);
+        let p = &mut self.particles;
+        p.position
+            .par_iter_mut()
+            .zip(&p.velocity)
+            .zip(&self.xsph)
+            .zip(&self.concentration_gradient)
+            .zip(&self.wall)
+            .for_each(|((((x, v), s), c), w)| {
+                if !*w {
+                    let shift =
+                        if factor > 0.0 { lind2012::shift(*c, factor, h, v.norm(), dt) } else { Vector::zeros() };
+                    *x = domain.wrap(*x + (*v + *s) * dt + shift);
+                }
+            });
+        let leaving: Vec<usize> = (0..p.len())
+            .filter(|&i| !self.wall[i] && p.position[i].is_finite() && !domain.contains(p.position[i]))
+            .collect();
+        if leaving.is_empty() {
+            return StepReport::default();
+        }
+        let ids: Vec<u64> = leaving.iter().map(|&i| p.id[i]).collect();
+        let mut keep = vec![true; p.len()];
+        for &i in &leaving {
+            keep[i] = false;
+        }
+        let order: Vec<usize> = (0..p.len()).filter(|&i| keep[i]).collect();
+        self.select(&order);
+        self.removed.extend(&ids);
+        StepReport { removed: ids }
+    }
+
+    /// Keeps particles `order[0], order[1], …` in that order, in every array.
+    fn select(&mut self, order: &[usize]) {
+        let p = &mut self.particles;
+        for field in [
+            &mut p.position,
+            &mut p.velocity,
+            &mut self.acceleration,
+            &mut self.xsph,
+            &mut self.concentration_gradient,
+            &mut self.wall_velocity,
+        ] {
+            permute_field(field, order);
+        }
+        for field in [&mut p.mass, &mut p.density, &mut p.pressure, &mut self.density_rate] {
+            permute_field(field, order);
+        }
+        permute_field(&mut p.id, order);
+        permute_field(&mut self.wall, order);
+    }
+
+    /// Permutes every array along the search's z-order; returns whether
+    /// anything moved (the neighbour lists then refer to the old order).
+    fn reorder(&mut self) -> bool {
+        let order = self.search.spatial_order();
+        let moved = order.len() == self.particles.len() && order.iter().enumerate().any(|(k, &i)| k != i);
+        if moved {
+            self.select(&order);
+        }
+        moved
+    }
+
+    /// Refuses non-finite states and densities beyond the bound.
+    fn check(&self) -> Result<(), SimulationError> {
+        let p = &self.particles;
+        let rho0 = self.model.rest_density;
+        let bad = (0..p.len()).into_par_iter().find_first(|&i| {
+            !self.wall[i] && (!p.position[i].is_finite() || !p.velocity[i].is_finite() || !p.density[i].is_finite())
+        });
+        if let Some(i) = bad {
+            let (field, value) = if !p.position[i].is_finite() {
+                ("position", format!("{:?}", p.position[i].0))
+            } else if !p.velocity[i].is_finite() {
+                ("velocity", format!("{:?}", p.velocity[i].0))
+            } else {
+                ("density", p.density[i].to_string())
+            };
+            return Err(SimulationError::NonFinite {
+                step: self.step,
+                time: self.time,
+                id: p.id[i],
+                field,
+                value,
+                position: p.position[i].0.to_vec(),
+            });
+        }
+        let bound = self.model.max_density_error;
+        let worst = (0..p.len())
+            .into_par_iter()
+            .filter(|&i| !self.wall[i])
+            .map(|i| ((p.density[i] / rho0 - 1.0).abs(), i))
+            .reduce(|| (0.0, usize::MAX), |a, b| if b.0 > a.0 || (b.0 == a.0 && b.1 < a.1) { b } else { a });
+        if worst.0 > bound {
+            let i = worst.1;
+            return Err(SimulationError::DensityError {
+                step: self.step,
+                time: self.time,
+                id: p.id[i],
+                position: p.position[i].0.to_vec(),
+                error: p.density[i] / rho0 - 1.0,
+                bound,
+            });
+        }
+        Ok(())
+    }
+
+    /// Totals over the fluid, summed in a fixed order.
+    pub fn diagnostics(&self) -> Diagnostics<D> {
+        let p = &self.particles;
+        let g = self.model.gravity;
+        let rho0 = self.model.rest_density;
+        const CHUNK: usize = 4096;
+        let partial: Vec<(f64, f64, Vector<D>, f64, f64, usize)> = (0..p.len())
+            .collect::<Vec<_>>()
+            .par_chunks(CHUNK)
+            .map(|chunk| {
+                let mut t = (0.0, 0.0, Vector::zeros(), 0.0, 0.0f64, 0usize);
+                for &i in chunk {
+                    if self.wall[i] {
+                        continue;
+                    }
+                    let (m, v) = (p.mass[i], p.velocity[i]);
+                    t.0 += 0.5 * m * v.norm_squared();
+                    t.1 -= m * g.dot(p.position[i]);
+                    t.2 += v * m;
+                    t.3 += m * v.norm();
+                    t.4 = t.4.max((p.density[i] / rho0 - 1.0).abs());
+                    t.5 += 1;
+                }
+                t
+            })
+            .collect();
+        let mut d = Diagnostics {
+            time: self.time,
+            dt: self.dt,
+            kinetic_energy: 0.0,
+            potential_energy: 0.0,
+            momentum: Vector::zeros(),
+            momentum_scale: 0.0,
+            max_density_error: 0.0,
+            fluid_particles: 0,
+        };
+        for t in partial {
+            d.kinetic_energy += t.0;
+            d.potential_energy += t.1;
+            d.momentum += t.2;
+            d.momentum_scale += t.3;
+            d.max_density_error = d.max_density_error.max(t.4);
+            d.fluid_particles += t.5;
+        }
+        d
+    }
+
+    /// The neighbour search method.
+    pub fn search_method(&self) -> Method {
+        self.search.method()
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,97 @@
+//! Remeshing (Chaniotis, Poulikakos & Koumoutsakos 2002, "Remeshed smoothed
+//! particle hydrodynamics for the simulation of viscous and heat conducting
+//! flows", J. Comput. Phys. 182, 67–90).
+//!
+//! Every few steps the particles' mass and momentum are interpolated back
+//! onto the initial lattice with the M4′ kernel (Monaghan 1985), a tensor
+//! product of `M4′(s) = 1 − 5s²/2 + 3|s|³/2` for `|s| < 1` and
+//! `(2 − |s|)²(1 − |s|)/2` for `1 ≤ |s| < 2`, `s` in lattice spacings. M4′ is
+//! a partition of unity on the lattice, so mass and momentum are conserved
+//! and the interpolation is third-order accurate. Remeshing undoes the
+//! Lagrangian distortion of the particle arrangement (which ruins SPH
+//! gradients near stagnation points); it applies to fully periodic boxes of
+//! fluid only.
+
+use super::Simulation;
+use crate::math::Vector;
+use rayon::prelude::*;
+
+/// The M4′ kernel at `s` lattice spacings.
+#[inline(always)]
+pub fn m4_prime(s: f64) -> f64 {
+    let a = s.abs();
+    if a < 1.0 {
+        1.0 - 2.5 * a * a + 1.5 * a * a * a
+    } else if a < 2.0 {
+        0.5 * (2.0 - a) * (2.0 - a) * (1.0 - a)
+    } else {
+        0.0
+    }
+}
+
+impl<const D: usize> Simulation<D> {
+    /// Interpolates mass and momentum onto the lattice `nodes` (spacing
+    /// `dx`), which become the particles. The neighbour lists are stale after.
+    pub(crate) fn remesh(&mut self, nodes: &[Vector<D>]) -> Result<(), super::SimulationError> {
+        let dx = self.model.spacing;
+        let domain = self.domain;
+        // A search reaching the corners of the 4×4(×4) M4′ support.
+        let reach = 2.0 * dx * (D as f64).sqrt() * (1.0 + 1e-9);
+        let mut search = crate::neighbours::NeighbourSearch::new(
+            crate::neighbours::Method::FASTEST,
+            domain,
+            reach.min(0.999 * domain.max_radius()),
+        )?;
+        search.update(&self.particles.position)?;
+        let p = &self.particles;
+        let new: Vec<(f64, Vector<D>)> = nodes
+            .par_iter()
+            .map(|&node| {
+                let (mut mass, mut momentum) = (0.0, Vector::<D>::zeros());
+                search.for_each_within(node, |j, r, _| {
+                    let w: f64 = (0..D).map(|k| m4_prime(r[k] / dx)).product();
+                    if w != 0.0 {
+                        mass += w * p.mass[j];
+                        momentum += p.velocity[j] * (w * p.mass[j]);
+                    }
+                });
+                (mass, momentum)
+            })
+            .collect();
+        let n = nodes.len();
+        let rho0 = self.model.rest_density;
+        let eos = self.model.eos;
+        let p = &mut self.particles;
+        p.position = nodes.to_vec();
+        p.mass = new.iter().map(|&(m, _)| m).collect();
+        p.velocity = new.iter().map(|&(m, mv)| if m > 0.0 { mv / m } else { Vector::zeros() }).collect();
+        p.id = (0..n as u64).collect();
+        p.density = vec![rho0; n];
+        p.pressure = vec![eos.pressure(rho0); n];
+        self.wall = vec![false; n];
+        self.acceleration = vec![Vector::zeros(); n];
+        self.density_rate = vec![0.0; n];
+        self.xsph = vec![Vector::zeros(); n];
+        self.concentration_gradient = vec![Vector::zeros(); n];
+        self.wall_velocity = vec![Vector::zeros(); n];
+        self.rates_current = false;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn m4_prime_is_a_partition_of_unity_and_reproduces_linear_functions() {
+        for k in 0..20 {
+            let x = k as f64 / 20.0;
+            let weights: Vec<(f64, f64)> = (-3..=3).map(|i| (i as f64, m4_prime(x - i as f64))).collect();
+            let sum: f64 = weights.iter().map(|w| w.1).sum();
+            let first: f64 = weights.iter().map(|w| w.0 * w.1).sum();
+            let second: f64 = weights.iter().map(|w| w.0 * w.0 * w.1).sum();
+            assert!((sum - 1.0).abs() < 1e-14 && (first - x).abs() < 1e-14 && (second - x * x).abs() < 1e-13, "{x}");
+        }
+    }
+}
