@@ -78,22 +78,23 @@ mod tests {
         assert_eq!(kicks(IntegratorKind::Leapfrog), (0.5, 0.5));
     }
 
-    /// A harmonic oscillator: leapfrog keeps the energy bounded and is second
-    /// order; symplectic Euler is first order.
+    /// A harmonic oscillator: leapfrog is second order, symplectic Euler first.
     #[test]
     fn schemes_have_their_order() {
         let run = |kind: IntegratorKind, dt: f64| {
             let (first, second) = kicks(kind);
             let (mut x, mut v) = (1.0f64, 0.0f64);
             let mut a = -x;
-            let steps = (2.0 * std::f64::consts::PI / dt).round() as usize;
+            // To t = 1 (not a whole period, where symplectic Euler's O(dt) distortion cancels).
+            let steps = (1.0 / dt).round() as usize;
             for _ in 0..steps {
                 v += a * first * dt;
                 x += v * dt;
                 a = -x;
                 v += a * second * dt;
             }
-            (x - 1.0).abs() + v.abs()
+            let t = steps as f64 * dt;
+            (x - t.cos()).abs() + (v + t.sin()).abs()
         };
         for kind in [IntegratorKind::Leapfrog, IntegratorKind::SymplecticEuler] {
             let (coarse, fine) = (run(kind, 0.01), run(kind, 0.005));

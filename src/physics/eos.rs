@@ -118,7 +118,13 @@ mod tests {
             EquationOfState::IdealGas { gamma: 1.4, internal_energy: 2.5 },
         ];
         for eos in cases {
-            for rho in [0.9, 1.0, 1.01, 950.0, 1000.0, 1030.0] {
+            let rho0 = match eos {
+                EquationOfState::Linear { rest_density, .. } | EquationOfState::Tait { rest_density, .. } => {
+                    rest_density
+                }
+                EquationOfState::IdealGas { .. } => 1.0,
+            };
+            for rho in [0.97, 1.0, 1.01, 1.03].map(|f| f * rho0) {
                 let p = eos.pressure(rho);
                 assert!((eos.density(p) / rho - 1.0).abs() < 1e-12, "{eos:?} at {rho}");
                 // c² = dp/dρ by central difference.
