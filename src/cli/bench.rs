@@ -20,6 +20,25 @@ pub enum Bench {
     Neighbours(NeighbourArgs),
     /// Density summation over neighbour lists already found.
     Density(DensityArgs),
+    /// Whole simulation steps of a scene, split into their parts.
+    Step(StepArgs),
+}
+
+/// Flags of `sph bench step`.
+#[derive(Debug, clap::Args)]
+pub struct StepArgs {
+    /// A built-in scene or a scene file
+    #[arg(long)]
+    scene: String,
+    /// Particle spacing instead of the scene's (m)
+    #[arg(long, value_parser = positive, value_name = "DX")]
+    spacing: Option<f64>,
+    /// Steps timed (the median is reported)
+    #[arg(long, default_value_t = 100, value_parser = at_least_one)]
+    steps: u64,
+    /// One JSON object instead of a table
+    #[arg(long)]
+    json: bool,
 }
 
 /// Flags shared by the benchmarks on random points.
@@ -70,6 +89,7 @@ pub fn run(bench: Bench) -> anyhow::Result<()> {
     let dim = match &bench {
         Bench::Neighbours(a) => a.points.dim,
         Bench::Density(a) => a.points.dim,
+        Bench::Step(a) => return step(a),
     };
     match dim {
         1 => run_in::<1>(bench),
@@ -83,6 +103,7 @@ fn run_in<const D: usize>(bench: Bench) -> anyhow::Result<()> {
     match bench {
         Bench::Neighbours(args) => neighbours::<D>(&args),
         Bench::Density(args) => density_pass::<D>(&args),
+        Bench::Step(_) => unreachable!("dispatched on the scene's dimension"),
     }
 }
 
@@ -303,6 +324,69 @@ fn density_pass<const D: usize>(args: &DensityArgs) -> anyhow::Result<()> {
             p.steps,
             pairs as f64 / ms / 1e3
         );
+    }
+    Ok(())
+}
+
+fn step(args: &StepArgs) -> anyhow::Result<()> {
+    let (scene, _) = sph::scene::Scene::load(&args.scene)?;
+    let scene = match args.spacing {
+        Some(dx) => scene.with_spacing(dx, &args.scene).context("--spacing")?,
+        None => scene,
+    };
+    match scene.dimension {
+        1 => step_in::<1>(args, &scene),
+        2 => step_in::<2>(args, &scene),
+        3 => step_in::<3>(args, &scene),
+        d => bail!("dimension {d}"),
+    }
+}
+
+fn step_in<const D: usize>(args: &StepArgs, scene: &sph::scene::Scene) -> anyhow::Result<()> {
+    use sph::simulation::Simulation;
+    let mut sim = Simulation::<D>::from_scene(scene)?;
+    let (fluid, walls) = (sim.fluid_count(), sim.wall_count());
+    // One step first: it builds the rates of the initial state.
+    sim.step(f64::INFINITY)?;
+    let bar = if args.json { indicatif::ProgressBar::hidden() } else { progress::bar(args.steps, "steps") };
+    let mut samples: Vec<[f64; 5]> = Vec::new();
+    for _ in 0..args.steps {
+        let before = sim.timings;
+        let start = Instant::now();
+        sim.step(f64::INFINITY)?;
+        let total = start.elapsed().as_secs_f64();
+        let t = sim.timings;
+        samples.push([
+            total,
+            t.search - before.search,
+            t.density - before.density,
+            t.forces - before.forces,
+            t.integrate - before.integrate,
+        ]);
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let column = |k: usize| median(samples.iter().map(|s| s[k] * 1e3).collect());
+    let (step_ms, search, density, forces, integrate) = (column(0), column(1), column(2), column(3), column(4));
+    let per_particle = step_ms * 1e3 / fluid.max(1) as f64;
+    let threads = rayon::current_num_threads();
+    let name = scene.name_or(&args.scene);
+    let error = sim.diagnostics().max_density_error;
+    if args.json {
+        println!(
+            "{{\"scene\":\"{name}\",\"dim\":{D},\"fluid_particles\":{fluid},\"boundary_particles\":{walls},\"threads\":{threads},\"steps\":{},\"step_ms\":{step_ms:.4},\"us_per_particle_step\":{per_particle:.4},\"search_ms\":{search:.4},\"density_ms\":{density:.4},\"forces_ms\":{forces:.4},\"integrate_ms\":{integrate:.4}}}",
+            args.steps
+        );
+    } else {
+        println!(
+            "sph bench step {name}: {D}D, {fluid} fluid + {walls} wall particles, dx = {} m, H/dx = {}, {threads} threads, {} steps",
+            sim.model.spacing, scene.particles.support_ratio, args.steps
+        );
+        println!("step {step_ms:.3} ms (median), {per_particle:.4} µs per fluid particle-step");
+        println!(
+            "  search {search:.3} ms, density {density:.3} ms, forces {forces:.3} ms, integration {integrate:.3} ms (medians)"
+        );
+        println!("  max |ρ/ρ₀ − 1| after the steps: {error:.4}");
     }
     Ok(())
 }

@@ -299,12 +299,13 @@ impl<const D: usize, I: CellIndex<D>> SearchMethod<D> for CellSearch<D, I> {
         self.scan(x, u32::MAX, |t, r_ij, r2| f(self.order[t] as usize, r_ij, r2.sqrt()));
     }
 
-    fn fill_lists(&self, lists: &mut NeighbourLists) {
+    fn fill_lists(&self, lists: &mut NeighbourLists, skip: Option<&[bool]>) {
         let n = self.order.len();
         let Some(domain) = &self.domain else {
             lists.fill_rows(0, |_, _| {});
             return;
         };
+        let skipped = |t: usize| skip.is_some_and(|skip| skip[self.order[t] as usize]);
         lists.fill_chunks(n, |first, chunk| {
             let last = (first + CHUNK_ROWS).min(n);
             let mut runs = Runs::new();
@@ -316,14 +317,28 @@ impl<const D: usize, I: CellIndex<D>> SearchMethod<D> for CellSearch<D, I> {
                     + (s..last)
                         .take_while(|&t| self.slot_key[t] == key && self.index.same_cell(x, self.soa.get(t)))
                         .count();
-                self.runs(x, &mut runs);
-                let query = CellQuery {
-                    slots: s..cell_end,
-                    runs: runs.as_slice(),
-                    remap: (!self.identity).then_some(&self.order[..]),
-                    radius: self.radius,
-                };
-                filter_cell(self.isa, &self.soa, &query, domain, &mut chunk.indices, &mut chunk.ends);
+                let mut computed = false;
+                let mut t = s;
+                while t < cell_end {
+                    if skipped(t) {
+                        chunk.ends.push(chunk.indices.len() as u32);
+                        t += 1;
+                        continue;
+                    }
+                    if !computed {
+                        self.runs(x, &mut runs);
+                        computed = true;
+                    }
+                    let end = t + (t..cell_end).take_while(|&u| !skipped(u)).count();
+                    let query = CellQuery {
+                        slots: t..end,
+                        runs: runs.as_slice(),
+                        remap: (!self.identity).then_some(&self.order[..]),
+                        radius: self.radius,
+                    };
+                    filter_cell(self.isa, &self.soa, &query, domain, &mut chunk.indices, &mut chunk.ends);
+                    t = end;
+                }
                 s = cell_end;
             }
         });

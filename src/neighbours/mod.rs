@@ -160,10 +160,15 @@ pub(crate) trait SearchMethod<const D: usize>: Send + Sync {
     fn for_each_within<F: FnMut(usize, Vector<D>, f64)>(&self, x: Vector<D>, f: F);
 
     /// Fills `lists` with every particle's neighbours, in the order of
-    /// [`for_each_neighbour`](Self::for_each_neighbour).
-    fn fill_lists(&self, lists: &mut NeighbourLists) {
+    /// [`for_each_neighbour`](Self::for_each_neighbour); particles with
+    /// `skip[i]` get empty lists.
+    fn fill_lists(&self, lists: &mut NeighbourLists, skip: Option<&[bool]>) {
         let n = self.len();
-        lists.fill_rows(n, |i, out| self.for_each_neighbour(i, |j, _, _| out.push(j as u32)));
+        lists.fill_rows(n, |i, out| {
+            if !skip.is_some_and(|s| s[i]) {
+                self.for_each_neighbour(i, |j, _, _| out.push(j as u32));
+            }
+        });
         lists.row_of.clear();
     }
 
@@ -276,7 +281,14 @@ impl<const D: usize> NeighbourSearch<D> {
     /// Fills `lists` with every particle's neighbours, in parallel. The lists'
     /// buffers are reused, so repeated calls of similar size do not allocate.
     pub fn fill_lists(&self, lists: &mut NeighbourLists) {
-        on_structure!(&self.structure, s => s.fill_lists(lists))
+        on_structure!(&self.structure, s => s.fill_lists(lists, None))
+    }
+
+    /// Like [`fill_lists`](Self::fill_lists), but the particles with
+    /// `skip[i]` get empty lists (they still appear in the others' lists).
+    pub fn fill_lists_except(&self, lists: &mut NeighbourLists, skip: &[bool]) {
+        assert_eq!(skip.len(), self.len, "one flag per particle");
+        on_structure!(&self.structure, s => s.fill_lists(lists, Some(skip)))
     }
 
     /// A permutation along the z-order (Morton) curve of the search's cells:

@@ -37,7 +37,7 @@ fn scalar_grid_pair_set<const D: usize>(
         })
         .collect();
     let mut lists = NeighbourLists::new();
-    grid.fill_lists(&mut lists);
+    grid.fill_lists(&mut lists, None);
     (set, lists)
 }
 
@@ -58,6 +58,14 @@ fn assert_all_methods_agree<const D: usize>(domain: Domain<D>, radius: f64, posi
         assert_eq!(lists.len(), positions.len());
         if method == Method::Grid {
             assert_eq!(lists.to_csr(), scalar_lists.to_csr(), "vector and scalar filters fill the same lists");
+        }
+        // Skipped particles get empty lists; the others keep theirs.
+        let skip: Vec<bool> = (0..positions.len()).map(|i| i % 3 == 1).collect();
+        let mut partial = NeighbourLists::new();
+        search.fill_lists_except(&mut partial, &skip);
+        for (i, &skipped) in skip.iter().enumerate() {
+            let expect: &[u32] = if skipped { &[] } else { lists.neighbours(i) };
+            assert_eq!(partial.neighbours(i), expect, "{method}: list of {i} with skips");
         }
         for (i, expect) in reference.iter().enumerate() {
             let mut from_lists: Vec<usize> = lists.neighbours(i).iter().map(|&j| j as usize).collect();

@@ -183,6 +183,17 @@ impl Scene {
         Err(SceneError::Unknown(name_or_path.to_string()))
     }
 
+    /// The same scene with another particle spacing (m), validated again.
+    pub fn with_spacing(mut self, spacing: f64, source_name: &str) -> Result<Self, SceneError> {
+        self.particles.spacing = spacing;
+        self.validate().map_err(|(key, message)| SceneError::Invalid {
+            source_name: source_name.to_string(),
+            key,
+            message,
+        })?;
+        Ok(self)
+    }
+
     /// The scene's name: `name`, or the given fallback.
     pub fn name_or<'a>(&'a self, fallback: &'a str) -> &'a str {
         self.name.as_deref().unwrap_or(fallback)

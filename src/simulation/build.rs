@@ -203,6 +203,7 @@ impl<const D: usize> Simulation<D> {
             search,
             lists: NeighbourLists::new(),
             sound_speed: Vec::new(),
+            scratch: Default::default(),
             lattice: Vec::new(),
         };
         if sim.model.remesh_every > 0 {

@@ -15,6 +15,7 @@
 //! the run that never stopped.
 
 mod build;
+mod lanes;
 mod rates;
 mod remesh;
 mod state;
@@ -193,6 +194,8 @@ pub struct Simulation<const D: usize> {
     lists: NeighbourLists,
     /// Scratch: sound speed per particle.
     sound_speed: Vec<f64>,
+    /// Scratch of the fast pair loops.
+    scratch: rates::Scratch<D>,
     /// The initial lattice of the fluid, for remeshing (empty when off).
     lattice: Vec<Vector<D>>,
 }

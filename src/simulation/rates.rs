@@ -2,12 +2,15 @@
 //! condition, then accelerations, density rates and XSPH corrections, in one
 //! pass over each fluid particle's neighbours.
 
-use super::{Simulation, SimulationError};
+use super::lanes::{self, LaneInputs, LaneModel, LaneViscosity};
+use super::{Model, Simulation, SimulationError};
 use crate::kernels::muller::{Spiky, Viscosity as ViscosityKernel};
 use crate::kernels::{Kernel, KernelVisitor, ScaledKernel};
 use crate::math::Vector;
 use crate::physics::adami2012::WallSums;
 use crate::physics::pair::Pair;
+use crate::physics::pressure::Pressure;
+use crate::physics::viscosity::Viscosity;
 use crate::physics::{continuity, density, gravity, lind2012, molteni_colagrossi2009, xsph};
 use crate::scene::DensityMethod;
 use rayon::prelude::*;
@@ -17,14 +20,132 @@ impl<const D: usize> Simulation<D> {
     /// Recomputes every rate for the current positions, velocities and densities.
     pub(crate) fn compute_rates(&mut self) -> Result<(), SimulationError> {
         let start = Instant::now();
-        self.search.update(&self.particles.position)?;
-        self.search.fill_lists(&mut self.lists);
+        self.search.update(&self.particles.position).map_err(|e| self.search_error(e))?;
+        // Lists for the fluid only: walls are found as neighbours of the fluid.
+        self.search.fill_lists_except(&mut self.lists, &self.wall);
         self.timings.search += start.elapsed().as_secs_f64();
         let kernel = self.model.kernel;
         kernel.visit(Rates { sim: self });
         self.rates_current = true;
         Ok(())
     }
+}
+
+/// Per-particle inputs of the fast pair loops, rebuilt every step.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Scratch<const D: usize> {
+    pressure_over_density2: Vec<f64>,
+    continuity_velocity: Vec<Vector<D>>,
+    viscous_velocity: Vec<Vector<D>>,
+    viscous_weight: Vec<f64>,
+    fluid: Vec<f64>,
+}
+
+/// The fast loops' viscosity, when the model fits them.
+fn lane_viscosity<const D: usize>(model: &Model<D>) -> Option<LaneViscosity> {
+    if model.pressure != Pressure::Monaghan1992 || model.xsph > 0.0 || model.shifting > 0.0 {
+        return None;
+    }
+    match model.viscosity {
+        Viscosity::None => Some(LaneViscosity::None),
+        Viscosity::Artificial { alpha, beta } => Some(LaneViscosity::Artificial(alpha, beta)),
+        Viscosity::Morris { dynamic_viscosity } => Some(LaneViscosity::Morris(dynamic_viscosity)),
+        Viscosity::Muller { .. } => None,
+    }
+}
+
+/// Whether the fast loops are used (the reference loops otherwise); tests
+/// compare the two.
+pub(crate) static REFERENCE_LOOPS: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+impl<const D: usize> Simulation<D> {
+    fn lane_model<K: Kernel>(&self, kernel: K, viscosity: LaneViscosity) -> LaneModel<K, D> {
+        let m = &self.model;
+        let c0 = m.eos.reference_sound_speed();
+        LaneModel {
+            kernel: ScaledKernel::new(kernel, m.support_radius),
+            domain: self.domain,
+            h: m.smoothing_length,
+            viscosity,
+            diffusion: m.diffusion * m.smoothing_length * c0,
+            hydrostatic: m.gravity * (m.rest_density / (c0 * c0)),
+        }
+    }
+
+    /// Fills the scratch inputs of the fast loops from the current state.
+    fn fill_scratch(&mut self) {
+        let n = self.particles.len();
+        let (p, wall, no_slip) = (&self.particles, &self.wall, self.model.no_slip);
+        let s = &mut self.scratch;
+        s.pressure_over_density2.clear();
+        s.pressure_over_density2.par_extend(p.pressure.par_iter().zip(&p.density).map(|(&pr, &rho)| pr / (rho * rho)));
+        s.continuity_velocity.clear();
+        s.continuity_velocity
+            .par_extend((0..n).into_par_iter().map(|i| if wall[i] { Vector::zeros() } else { p.velocity[i] }));
+        s.viscous_velocity.clear();
+        let wall_velocity = &self.wall_velocity;
+        s.viscous_velocity
+            .par_extend((0..n).into_par_iter().map(|i| if wall[i] { wall_velocity[i] } else { p.velocity[i] }));
+        s.viscous_weight.clear();
+        s.viscous_weight.par_extend(wall.par_iter().map(|&w| if w && !no_slip { 0.0 } else { 1.0 }));
+        s.fluid.clear();
+        s.fluid.par_extend(wall.par_iter().map(|&w| if w { 0.0 } else { 1.0 }));
+    }
+}
+
+/// The fast loops compiled for AVX-512, where the lane loops vectorise.
+///
+/// # Safety
+/// The CPU must support AVX-512F, AVX-512VL and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl,fma")]
+unsafe fn lane_acceleration_avx512<K: Kernel, const D: usize>(
+    m: &LaneModel<K, D>,
+    i: usize,
+    n: &[u32],
+    x: &LaneInputs<D>,
+) -> Vector<D> {
+    lanes::acceleration(m, i, n, x)
+}
+
+/// See [`lane_acceleration_avx512`].
+///
+/// # Safety
+/// The CPU must support AVX-512F, AVX-512VL and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512vl,fma")]
+unsafe fn lane_density_rate_avx512<K: Kernel, const D: usize>(
+    m: &LaneModel<K, D>,
+    i: usize,
+    n: &[u32],
+    x: &LaneInputs<D>,
+) -> f64 {
+    lanes::density_rate(m, i, n, x)
+}
+
+#[inline(always)]
+fn lane_acceleration<K: Kernel, const D: usize>(
+    m: &LaneModel<K, D>,
+    i: usize,
+    n: &[u32],
+    x: &LaneInputs<D>,
+) -> Vector<D> {
+    #[cfg(target_arch = "x86_64")]
+    if crate::simd::has_avx512() {
+        // SAFETY: the CPU supports AVX-512 and FMA (checked).
+        return unsafe { lane_acceleration_avx512(m, i, n, x) };
+    }
+    lanes::acceleration(m, i, n, x)
+}
+
+#[inline(always)]
+fn lane_density_rate<K: Kernel, const D: usize>(m: &LaneModel<K, D>, i: usize, n: &[u32], x: &LaneInputs<D>) -> f64 {
+    #[cfg(target_arch = "x86_64")]
+    if crate::simd::has_avx512() {
+        // SAFETY: the CPU supports AVX-512 and FMA (checked).
+        return unsafe { lane_density_rate_avx512(m, i, n, x) };
+    }
+    lanes::density_rate(m, i, n, x)
 }
 
 struct Rates<'a, const D: usize> {
@@ -70,26 +191,40 @@ fn rates<K: Kernel, const D: usize>(sim: &mut Simulation<D>, kernel: K) {
             }
         },
     );
-    // The wall condition (Adami et al. 2012) from the fluid neighbours.
-    let (position, velocity, rho, pressure) = (&p.position, &p.velocity, &p.density, &p.pressure);
+    // The wall condition (Adami et al. 2012) from the fluid neighbours, for the
+    // walls that have any: those in some fluid particle's list.
+    let (velocity, rho, pressure) = (&p.velocity, &p.density, &p.pressure);
     let g = model.gravity;
-    let walls: Vec<(usize, f64, Vector<D>)> = (0..n)
+    let mut touched: Vec<u32> = (0..n)
         .into_par_iter()
-        .filter(|&i| wall[i])
-        .map(|i| {
+        .filter(|&i| !wall[i])
+        .flat_map_iter(|i| lists.neighbours(i).iter().copied().filter(|&j| wall[j as usize]))
+        .collect();
+    touched.par_sort_unstable();
+    touched.dedup();
+    let search = &sim.search;
+    let walls: Vec<(usize, f64, Vector<D>)> = touched
+        .par_iter()
+        .map(|&i| {
+            let i = i as usize;
             let mut sums = WallSums::<D>::default();
-            for &f in lists.neighbours(i) {
-                let f = f as usize;
-                if wall[f] {
-                    continue;
+            search.for_each_neighbour(i, |f, r_wf, r| {
+                if !wall[f] {
+                    sums.add(w.w(r), pressure[f], rho[f], velocity[f], r_wf);
                 }
-                let r_wf = domain.separation(position[i], position[f]);
-                sums.add(w.w(r_wf.norm()), pressure[f], rho[f], velocity[f], r_wf);
-            }
-            let (p_w, v_f) = sums.finish(g).unwrap_or((0.0, Vector::zeros()));
+            });
+            let (p_w, v_f) = sums.finish(g).unwrap_or((eos.pressure(model.rest_density), Vector::zeros()));
             (i, p_w, v_f)
         })
         .collect();
+    // Walls without fluid neighbours rest at the rest state; no fluid sees them.
+    let (rest_pressure, rest_sound) = (eos.pressure(model.rest_density), eos.sound_speed(model.rest_density));
+    for i in (0..n).filter(|&i| wall[i]) {
+        p.pressure[i] = rest_pressure;
+        p.density[i] = model.rest_density;
+        sim.sound_speed[i] = rest_sound;
+        sim.wall_velocity[i] = Vector::zeros();
+    }
     for (i, p_w, v_f) in walls {
         p.pressure[i] = p_w;
         p.density[i] = eos.density(p_w);
@@ -102,6 +237,36 @@ fn rates<K: Kernel, const D: usize>(sim: &mut Simulation<D>, kernel: K) {
 
     // Forces and rates, one pass over each fluid particle's neighbours.
     let start = Instant::now();
+    let fast = lane_viscosity(&model).filter(|_| !REFERENCE_LOOPS.load(std::sync::atomic::Ordering::Relaxed));
+    if let Some(viscosity) = fast {
+        sim.fill_scratch();
+        let lane_model = sim.lane_model(kernel, viscosity);
+        let p = &sim.particles;
+        let s = &sim.scratch;
+        let inputs = LaneInputs {
+            position: &p.position,
+            velocity: &s.continuity_velocity,
+            viscous_velocity: &s.viscous_velocity,
+            viscous_weight: &s.viscous_weight,
+            fluid: &s.fluid,
+            mass: &p.mass,
+            density: &p.density,
+            pressure_over_density2: &s.pressure_over_density2,
+            sound_speed: &sim.sound_speed,
+        };
+        let (lists, wall, g) = (&sim.lists, &sim.wall, gravity::acceleration(model.gravity));
+        sim.acceleration.par_iter_mut().enumerate().with_min_len(64).for_each(|(i, a)| {
+            *a = if wall[i] {
+                Vector::zeros()
+            } else {
+                lane_acceleration(&lane_model, i, lists.neighbours(i), &inputs) + g
+            };
+        });
+        sim.xsph.iter_mut().for_each(|x| *x = Vector::zeros());
+        sim.concentration_gradient.iter_mut().for_each(|x| *x = Vector::zeros());
+        sim.timings.forces += start.elapsed().as_secs_f64();
+        return;
+    }
     let spiky = ScaledKernel::<Spiky, D>::new(Spiky, model.support_radius);
     let viscosity_kernel = ScaledKernel::<ViscosityKernel, D>::new(ViscosityKernel, model.support_radius);
     let h = model.smoothing_length;
@@ -181,6 +346,30 @@ impl<const D: usize> KernelVisitor for DensityRates<'_, D> {
 /// with the current velocities, over the current lists.
 fn density_rates<K: Kernel, const D: usize>(sim: &mut Simulation<D>, kernel: K) {
     let start = Instant::now();
+    let fast = lane_viscosity(&sim.model).filter(|_| !REFERENCE_LOOPS.load(std::sync::atomic::Ordering::Relaxed));
+    if let Some(viscosity) = fast {
+        sim.fill_scratch();
+        let lane_model = sim.lane_model(kernel, viscosity);
+        let p = &sim.particles;
+        let s = &sim.scratch;
+        let inputs = LaneInputs {
+            position: &p.position,
+            velocity: &s.continuity_velocity,
+            viscous_velocity: &s.viscous_velocity,
+            viscous_weight: &s.viscous_weight,
+            fluid: &s.fluid,
+            mass: &p.mass,
+            density: &p.density,
+            pressure_over_density2: &s.pressure_over_density2,
+            sound_speed: &sim.sound_speed,
+        };
+        let (lists, wall) = (&sim.lists, &sim.wall);
+        sim.density_rate.par_iter_mut().enumerate().with_min_len(64).for_each(|(i, rate)| {
+            *rate = if wall[i] { 0.0 } else { lane_density_rate(&lane_model, i, lists.neighbours(i), &inputs) };
+        });
+        sim.timings.density += start.elapsed().as_secs_f64();
+        return;
+    }
     let model = &sim.model;
     let w = ScaledKernel::<K, D>::new(kernel, model.support_radius);
     let domain = sim.domain;
@@ -245,11 +434,26 @@ impl<const D: usize> Simulation<D> {
         self.timings.integrate += start.elapsed().as_secs_f64();
     }
 
+    /// A search error in terms of the run: step, time, particle id.
+    fn search_error(&self, e: crate::neighbours::SearchError) -> SimulationError {
+        match e {
+            crate::neighbours::SearchError::NonFinite { index, position } => SimulationError::NonFinite {
+                step: self.step,
+                time: self.time,
+                id: self.particles.id[index],
+                field: "position",
+                value: format!("{position:?}"),
+                position,
+            },
+            other => SimulationError::Search(other),
+        }
+    }
+
     /// Rebuilds the neighbour lists for the current positions (after a reordering).
     pub(crate) fn refresh_lists(&mut self) -> Result<(), SimulationError> {
         let start = Instant::now();
         self.search.update(&self.particles.position)?;
-        self.search.fill_lists(&mut self.lists);
+        self.search.fill_lists_except(&mut self.lists, &self.wall);
         self.timings.search += start.elapsed().as_secs_f64();
         Ok(())
     }

@@ -265,3 +265,51 @@ fn restart_from_a_checkpoint_is_bit_identical() {
     }
     assert!(resumed.to_state("scene", 5) == straight.to_state("scene", 5), "the restarted run differs");
 }
+
+/// The fast pair loops against the reference loops of the physics terms, on
+/// a developing dam break (fluid, walls, free surface).
+#[test]
+fn fast_pair_loops_match_the_reference_loops() {
+    for viscosity in ["alpha = 0.1", "alpha = 0.0"] {
+        let s = built_in("dam-break-2d", &[("spacing = 0.0018 ", "spacing = 0.006 "), ("alpha = 0.1", viscosity)]);
+        let mut sim = Simulation::<2>::from_scene(&s).unwrap();
+        for _ in 0..200 {
+            sim.step(f64::INFINITY).unwrap();
+        }
+        let fast = sim.clone();
+        let mut reference = sim.clone();
+        let _guard = ReferenceLoops::on();
+        reference.compute_rates().unwrap();
+        reference.advance_density(0.0);
+        drop(_guard);
+        let mut fast = fast;
+        fast.compute_rates().unwrap();
+        fast.advance_density(0.0);
+        let scale = fast.acceleration.iter().map(|a| a.norm()).fold(0.0, f64::max);
+        let rate_scale = fast.density_rate.iter().map(|r| r.abs()).fold(0.0, f64::max);
+        for i in 0..fast.particles.len() {
+            assert!(
+                (fast.acceleration[i] - reference.acceleration[i]).norm() < 1e-12 * scale,
+                "{viscosity}: acceleration of {i}"
+            );
+            assert!(
+                (fast.density_rate[i] - reference.density_rate[i]).abs() < 1e-12 * rate_scale,
+                "{viscosity}: density rate of {i}"
+            );
+        }
+    }
+}
+
+/// Switches the reference loops on for the guard's life.
+struct ReferenceLoops;
+impl ReferenceLoops {
+    fn on() -> Self {
+        super::rates::REFERENCE_LOOPS.store(true, std::sync::atomic::Ordering::SeqCst);
+        Self
+    }
+}
+impl Drop for ReferenceLoops {
+    fn drop(&mut self) {
+        super::rates::REFERENCE_LOOPS.store(false, std::sync::atomic::Ordering::SeqCst);
+    }
+}
