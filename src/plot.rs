@@ -293,8 +293,12 @@ pub fn colour_plot(path: &Path, plot: &ColourPlot) -> Result<(), PlotError> {
     let height = ((width as f64 - 260.0) * aspect + 140.0).round().clamp(400.0, 1600.0) as u32;
     let n = (plot.points.len() + plot.background.len()).max(1) as f64;
     let radius = ((width as f64 - 200.0) / n.sqrt() / 2.0).clamp(1.0, 8.0).round() as i32;
+    // The colour bar's label area grows with its longest tick label.
+    let label_chars = [v0, v1].iter().map(|&v| tick_label(v, false, v_span).len()).max().unwrap_or(1);
+    let bar_labels = 9 * label_chars as u32 + 55;
+    let bar_width = 10 + 35 + bar_labels + 5;
     render(path, (width, height), |root| {
-        let (main, bar) = root.split_horizontally(width - 230);
+        let (main, bar) = root.split_horizontally(width - bar_width);
         let mut ctx = ChartBuilder::on(&main)
             .caption(&plot.title, (FONT, 26))
             .margin(20)
@@ -312,6 +316,9 @@ pub fn colour_plot(path: &Path, plot: &ColourPlot) -> Result<(), PlotError> {
             .axis_desc_style((FONT, 22))
             .draw()
             .map_err(|e| e.to_string())?;
+        let grey = RGBColor(170, 170, 170);
+        ctx.draw_series(plot.background.iter().map(|&(x, y)| Circle::new((x, y), radius, grey.filled())))
+            .map_err(|e| e.to_string())?;
         ctx.draw_series(
             plot.points.iter().map(|&(x, y, v)| Circle::new((x, y), radius, viridis((v - v0) / (v1 - v0)).filled())),
         )
@@ -319,8 +326,9 @@ pub fn colour_plot(path: &Path, plot: &ColourPlot) -> Result<(), PlotError> {
         let mut bar_ctx = ChartBuilder::on(&bar)
             .margin_top(60)
             .margin_bottom(75)
-            .margin_right(10)
-            .y_label_area_size(160)
+            .margin_left(10)
+            .margin_right(5)
+            .right_y_label_area_size(bar_labels)
             .build_cartesian_2d(0.0..1.0, v0..v1)
             .map_err(|e| e.to_string())?;
         bar_ctx
@@ -384,6 +392,11 @@ mod tests {
         };
         colour_plot(&dir.path().join("map.png"), &plot).unwrap();
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2, "no temporaries left");
+        // The background (walls) is drawn: without it the image differs.
+        let bare = ColourPlot { background: Vec::new(), ..plot };
+        colour_plot(&dir.path().join("bare.png"), &bare).unwrap();
+        let read = |name: &str| std::fs::read(dir.path().join(name)).unwrap();
+        assert_ne!(read("map.png"), read("bare.png"), "the background points are not drawn");
         assert!(line_chart(&dir.path().join("missing/x.png"), &chart).is_err());
     }
 

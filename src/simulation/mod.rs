@@ -3,9 +3,13 @@
 //!
 //! One step (see [`Simulation::step`]):
 //! ```text
-//! kick ─► drift ─► neighbour search ─► [summation density] ─► equation of state
-//!        ─► wall pressures (Adami 2012) ─► forces and density rates ─► kick
+//! kick ─► [continuity: ρ += dt·dρ/dt, with the kicked velocities at the old positions]
+//!      ─► drift (+ XSPH, shifting) ─► neighbour search ─► [summation density]
+//!      ─► equation of state ─► wall pressures (Adami 2012) ─► forces ─► kick
+//!      ─► checks ─► [remeshing | z-order reordering]
 //! ```
+//! Neighbour lists are kept for the fluid only; walls are found as neighbours
+//! of the fluid, and wall particles take their values from the fluid around them.
 //! Fluid and wall particles are stored together; `wall[i]` tells them apart.
 //! Every `reorder_every` steps all arrays are permuted along the z-order curve
 //! of the search, so that the next search finds them in its own order and

@@ -153,7 +153,7 @@ fn poiseuille_flow_reaches_the_parabolic_profile() {
 fn dam_break_front_follows_the_experiment() {
     let s = built_in(
         "dam-break-2d",
-        &[("spacing = 0.0018 ", "spacing = 0.00365 "), ("end_time = 0.26", "end_time = 0.22")],
+        &[("spacing = 0.0024333 ", "spacing = 0.00365 "), ("end_time = 0.26", "end_time = 0.22")],
     );
     let mut sim = Simulation::<2>::from_scene(&s).unwrap();
     let column = 0.146;
@@ -229,7 +229,7 @@ fn periodic_box_conserves_momentum() {
 /// One and two threads give the same particles, bit for bit.
 #[test]
 fn one_and_two_threads_give_identical_particles() {
-    let s = built_in("dam-break-2d", &[("spacing = 0.0018 ", "spacing = 0.006 ")]);
+    let s = built_in("dam-break-2d", &[("spacing = 0.0024333 ", "spacing = 0.006 ")]);
     let run = |threads: usize| {
         rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap().install(|| {
             let mut sim = Simulation::<2>::from_scene(&s).unwrap();
@@ -247,7 +247,7 @@ fn one_and_two_threads_give_identical_particles() {
 /// A run restarted from a checkpoint continues bit for bit as the run that never stopped.
 #[test]
 fn restart_from_a_checkpoint_is_bit_identical() {
-    let s = built_in("dam-break-2d", &[("spacing = 0.0018 ", "spacing = 0.006 ")]);
+    let s = built_in("dam-break-2d", &[("spacing = 0.0024333 ", "spacing = 0.006 ")]);
     let mut straight = Simulation::<2>::from_scene(&s).unwrap();
     for _ in 0..250 {
         straight.step(f64::INFINITY).unwrap();
@@ -271,7 +271,7 @@ fn restart_from_a_checkpoint_is_bit_identical() {
 #[test]
 fn fast_pair_loops_match_the_reference_loops() {
     for viscosity in ["alpha = 0.1", "alpha = 0.0"] {
-        let s = built_in("dam-break-2d", &[("spacing = 0.0018 ", "spacing = 0.006 "), ("alpha = 0.1", viscosity)]);
+        let s = built_in("dam-break-2d", &[("spacing = 0.0024333 ", "spacing = 0.006 "), ("alpha = 0.1", viscosity)]);
         let mut sim = Simulation::<2>::from_scene(&s).unwrap();
         for _ in 0..200 {
             sim.step(f64::INFINITY).unwrap();
