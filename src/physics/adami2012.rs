@@ -53,3 +53,71 @@ impl<const D: usize> WallSums<D> {
         Some((p, self.velocity / self.weight))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::physics::eos::EquationOfState;
+    use crate::physics::test_support::{Lattice, SCENE_KERNELS};
+
+    /// Two fluid neighbours with hand-picked weights against the formula evaluated by hand.
+    #[test]
+    fn matches_the_formula_by_hand() {
+        let mut sums = WallSums::<2>::default();
+        sums.add(2.0, 100.0, 1000.0, Vector::new([1.0, 0.0]), Vector::new([0.0, -0.1]));
+        sums.add(1.0, 400.0, 1010.0, Vector::new([0.0, 3.0]), Vector::new([0.1, -0.2]));
+        // Σ W = 3, Σ p W = 600, Σ ρ r W = (0, −200) + (101, −202) = (101, −402),
+        // g·Σ ρ r W = 4020 with g = (0, −10): p_w = 4620/3 = 1540; v = (2, 3)/3.
+        let (p, v) = sums.finish(Vector::new([0.0, -10.0])).unwrap();
+        assert!((p - 1540.0).abs() < 1e-12 * 1540.0, "{p}");
+        assert!((v - Vector::new([2.0 / 3.0, 1.0])).norm() < 1e-15, "{v:?}");
+        assert!(WallSums::<2>::default().finish(Vector::new([0.0, -10.0])).is_none(), "no fluid, no pressure");
+    }
+
+    /// A wall particle below fluid at the hydrostatic pressure `p = ρ₀ |g| (y_s − y)`
+    /// gets the hydrostatic pressure at its own position, exactly at constant density
+    /// and within `|g| max|ρ_f − ρ₀| H` for the weakly compressible density; in 2D and 3D.
+    #[test]
+    fn extrapolates_the_hydrostatic_pressure() {
+        fn check<const D: usize>() {
+            let (rho0, surface, dx) = (1000.0, 0.4, 0.01);
+            let up = Vector::<D>::from_fn(|k| if k == D - 1 { 1.0 } else { 0.0 });
+            let g = up * -9.81;
+            let eos = EquationOfState::Tait { rest_density: rho0, sound_speed: 20.0, gamma: 7.0, background: 0.0 };
+            let pressure = move |x: Vector<D>| rho0 * 9.81 * (surface - x.dot(up));
+            for (kernel, ratio) in SCENE_KERNELS {
+                // Fluid fills y ≥ 0; the wall particles sit in the rows below it that
+                // the fluid reaches, off the fluid's columns.
+                for row in (1..).take_while(|&row| (row as f64) < ratio) {
+                    let side = Vector::from_fn(|k| if k + 1 < D { 0.3 * (k + 1) as f64 * dx } else { 0.0 });
+                    let wall = up * (-(row as f64) * dx) + side;
+                    let expect = pressure(wall);
+                    for compressible in [false, true] {
+                        let density = move |x| if compressible { eos.density(pressure(x)) } else { rho0 };
+                        let lattice = Lattice::<D>::new(kernel, dx, ratio)
+                            .centred_at(wall)
+                            .keep(move |x| x.dot(up) >= 0.0)
+                            .density(density)
+                            .pressure(pressure);
+                        let mut sums = WallSums::<D>::default();
+                        let mut excess = 0.0f64;
+                        for pair in lattice.pairs() {
+                            // The wall is at rest, so v_f = −v_wf.
+                            sums.add(pair.w, pair.p_j, pair.rho_j, -pair.v_ij, pair.r_ij);
+                            excess = excess.max((pair.rho_j - rho0).abs());
+                        }
+                        let (p_w, _) = sums.finish(g).expect("the wall has fluid neighbours");
+                        let bound = if compressible { 9.81 * excess * lattice.support_radius } else { 1e-12 * expect };
+                        assert!(
+                            (p_w - expect).abs() <= bound,
+                            "{D}D, {kernel}, H = {ratio} dx, row {row}, compressible {compressible}: \
+                             {p_w} Pa vs {expect} Pa (bound {bound} Pa)"
+                        );
+                    }
+                }
+            }
+        }
+        check::<2>();
+        check::<3>();
+    }
+}

@@ -8,3 +8,15 @@ use crate::math::Vector;
 pub fn acceleration<const D: usize>(g: Vector<D>) -> Vector<D> {
     g
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Gravity is the acceleration `g` itself, unscaled.
+    #[test]
+    fn acceleration_is_g() {
+        let g = Vector::new([0.5, 0.0, -9.81]);
+        assert_eq!(acceleration(g), g);
+    }
+}

@@ -23,3 +23,6 @@ pub mod pair;
 pub mod pressure;
 pub mod viscosity;
 pub mod xsph;
+
+#[cfg(test)]
+pub(crate) mod test_support;

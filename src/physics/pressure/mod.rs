@@ -4,8 +4,8 @@
 //!   antisymmetric in the pair: conserves momentum to round-off. The default.
 //! - `muller-2003` ([`muller2003`]): the report's symmetric form,
 //!   `a_i = −(1/ρ_i) Σ m_j (p_i + p_j)/(2 ρ_j) ∇W_spiky(r_ij)`, with the spiky
-//!   kernel whatever the scene's kernel; it conserves momentum only for equal
-//!   densities.
+//!   kernel whatever the scene's kernel; it conserves momentum too, but tends to
+//!   `−∇p/(2ρ)`, half the pressure gradient (see [`muller2003`]).
 
 pub mod monaghan1992;
 pub mod muller2003;

@@ -6,8 +6,8 @@
 //! | `morris-1997` | [`morris1997`] | dynamic viscosity `μ` in Pa·s |
 //! | `muller-2003` | [`muller2003`] | dynamic viscosity `μ` in Pa·s |
 //!
-//! The first two are antisymmetric in the pair and conserve momentum to
-//! round-off; the report's Müller form does so only for equal densities.
+//! All three are antisymmetric in the pair (`m_i a_i←j = −m_j a_j←i`, for
+//! any masses and densities) and conserve momentum to round-off.
 
 pub mod monaghan1992;
 pub mod morris1997;

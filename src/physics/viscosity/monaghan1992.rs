@@ -20,3 +20,79 @@ pub fn acceleration<const D: usize>(pair: &Pair<D>, h: f64, alpha: f64, beta: f6
     let pi = (-alpha * c * mu + beta * mu * mu) / rho;
     pair.grad_w * (-pair.m_j * pi)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernels::KernelKind;
+    use crate::physics::test_support::{Lattice, UNEQUAL_SUPPORT, assert_momentum_conserving, unequal_pair};
+
+    /// `(α, β)` of the tests, both terms on.
+    const ALPHA: f64 = 0.1;
+    /// See [`ALPHA`].
+    const BETA: f64 = 0.2;
+    /// The smoothing length of [`unequal_pair`]: half its support, as the simulation passes it.
+    const H: f64 = 0.5 * UNEQUAL_SUPPORT;
+
+    /// One pair against Monaghan's formula evaluated by hand.
+    #[test]
+    fn matches_the_formula_by_hand() {
+        let r_ij = Vector::new([0.03, 0.04]);
+        let pair = Pair {
+            r_ij,
+            r: 0.05,
+            // Any gradient along −r_ij (a decreasing kernel): the term scales it.
+            grad_w: Vector::new([-120.0, -160.0]),
+            w: 0.0,
+            v_ij: Vector::new([-1.0, -2.0]),
+            m_j: 0.1,
+            rho_i: 1000.0,
+            rho_j: 1100.0,
+            p_i: 0.0,
+            p_j: 0.0,
+            c_i: 10.0,
+            c_j: 20.0,
+        };
+        // h = 0.05: v·r = −0.11, μ = 0.05 · (−0.11)/(0.0025 + 0.01 · 0.0025) = −2.178218,
+        // c̄ = 15, ρ̄ = 1050, Π = (0.1 · 15 · 2.178218 + 0.2 · 2.178218²)/1050 = 4.015479e-3,
+        // a = −m_j Π ∇W = 0.1 · 4.015479e-3 · (120, 160).
+        let expect = Vector::new([0.048185752, 0.064247669]);
+        let a = acceleration(&pair, 0.05, 0.1, 0.2);
+        assert!((a - expect).norm() < 1e-8 * expect.norm(), "{a:?} vs {expect:?}");
+    }
+
+    /// Separating pairs and pairs moving across their separation feel no viscosity.
+    #[test]
+    fn separating_pairs_feel_nothing() {
+        let (mut pair, _) = unequal_pair();
+        pair.v_ij = -pair.v_ij;
+        assert!(pair.v_ij.dot(pair.r_ij) > 0.0);
+        assert_eq!(acceleration(&pair, H, ALPHA, BETA), Vector::zeros());
+        // Tangential: v_ij ⟂ r_ij.
+        pair.v_ij = Vector::new([pair.r_ij[1], -pair.r_ij[0], 0.0]);
+        assert_eq!(acceleration(&pair, H, ALPHA, BETA), Vector::zeros());
+    }
+
+    /// The force on an approaching pair opposes the approach (`a_ij·v_ij < 0`), for
+    /// every pair of a lattice in compression and for the α and β terms alone.
+    #[test]
+    fn dissipates_approach() {
+        let lattice = Lattice::<3>::new(KernelKind::WendlandC2, 0.01, 2.0)
+            .velocity(|x| x * -3.0)
+            .sound_speed(|x| 20.0 + 100.0 * x[0]);
+        let pairs = lattice.pairs();
+        assert!(pairs.len() > 20);
+        for (alpha, beta) in [(ALPHA, BETA), (ALPHA, 0.0), (0.0, BETA)] {
+            for pair in &pairs {
+                let a = acceleration(pair, 0.01, alpha, beta);
+                assert!(a.dot(pair.v_ij) < 0.0, "α = {alpha}, β = {beta}: {a:?} with v_ij = {:?}", pair.v_ij);
+            }
+        }
+    }
+
+    /// The pair forces cancel, `m_i a_ij = −m_j a_ji`, for unequal masses, densities and sound speeds.
+    #[test]
+    fn pair_forces_conserve_momentum() {
+        assert_momentum_conserving(|pair| acceleration(pair, H, ALPHA, BETA));
+    }
+}
