@@ -16,9 +16,18 @@
 //!   compact support radius.
 //! - [`neighbours`] — fixed-radius neighbour search, exact to the last bit
 //!   against brute force, parallel.
-//! - [`physics`] — density summation (and, as they come, forces).
-//! - [`studies`] — experiments such as the report's kernel-accuracy study.
-//! - [`io`] and [`plot`] — snapshots (text, CSV), atomic output, PNG figures.
+//! - [`physics`] — density summation and the continuity equation, equations
+//!   of state, pressure, viscosity and gravity, δ-SPH, XSPH, shifting and the
+//!   wall boundary, one file per paper.
+//! - [`integrate`] — leapfrog and symplectic Euler, and the adaptive step.
+//! - [`scene`] — the TOML description of a simulation, validated key by key,
+//!   and the built-in scenes.
+//! - [`simulation`] — the weakly compressible SPH solver that moves a scene in
+//!   time, with diagnostics and checkpoints.
+//! - [`studies`] — experiments: the report's kernel-accuracy study, the dam
+//!   break's surge front against experiment.
+//! - [`io`] and [`plot`] — snapshots (text, CSV, VTK), checkpoints, atomic
+//!   output, PNG figures; [`simd`] the vector instructions the fast paths use.
 //!
 //! # Example: the density of a lattice
 //!
@@ -43,6 +52,24 @@
 //! The same sum over every particle, in parallel, is
 //! [`physics::density::summation`]; the command-line tool `sph density` runs it
 //! over kernels and radii and writes tables and plots.
+//!
+//! # Example: a simulation
+//!
+//! ```
+//! use sph::scene::Scene;
+//! use sph::simulation::Simulation;
+//!
+//! // Water at rest in a tank, one of the built-in scenes, for 10 ms.
+//! let (scene, _text) = Scene::load("hydrostatic-2d").unwrap();
+//! let mut sim = Simulation::<2>::from_scene(&scene).unwrap();
+//! while sim.time < 0.01 {
+//!     sim.step(0.01).unwrap();
+//! }
+//! // The weakly compressible fluid stays within 1% of its rest density.
+//! assert!(sim.diagnostics().max_density_error < 0.01);
+//! ```
+//!
+//! `sph run` does the same with frames, diagnostics and checkpoints.
 #![warn(missing_docs)]
 
 pub mod domain;

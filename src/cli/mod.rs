@@ -27,7 +27,7 @@ enum Command {
     Scenes,
     /// Kernel-summation densities over a sweep of support radii (the report's study).
     Density(density::Args),
-    /// Benchmarks: `sph bench neighbours`, `sph bench density`.
+    /// Benchmarks: `sph bench neighbours`, `sph bench density`, `sph bench step`.
     #[command(subcommand)]
     Bench(bench::Bench),
 }
