@@ -18,7 +18,7 @@
 use super::SearchMethod;
 use super::filter::{CellQuery, Isa, Run, SLACK, Soa, filter_cell, filter_run};
 use super::lists::{CHUNK_ROWS, NeighbourLists};
-use super::sort::RadixSorter;
+use super::sort::{RadixSorter, Shared};
 use crate::domain::Domain;
 use crate::math::Vector;
 use rayon::prelude::*;
@@ -116,21 +116,6 @@ pub(crate) struct CellSearch<const D: usize, I> {
 impl<const D: usize, I: CellIndex<D>> Default for CellSearch<D, I> {
     fn default() -> Self {
         Self::with_isa(Isa::detect())
-    }
-}
-
-/// A slice written at disjoint positions by several threads.
-#[derive(Clone, Copy)]
-struct Shared(*mut u32);
-// SAFETY: used only where every position is written by exactly one thread.
-unsafe impl Send for Shared {}
-unsafe impl Sync for Shared {}
-
-impl Shared {
-    /// Element `i` (a method, so that closures capture the wrapper whole).
-    #[inline(always)]
-    fn at(&self, i: usize) -> *mut u32 {
-        self.0.wrapping_add(i)
     }
 }
 

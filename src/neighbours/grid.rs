@@ -17,6 +17,7 @@
 
 use super::cell_search::{Adjacent, CellIndex, CellSearch};
 use super::cells::CellGrid;
+use super::sort::Shared;
 use crate::domain::Domain;
 use crate::math::Vector;
 use rayon::prelude::*;
@@ -30,21 +31,6 @@ pub(crate) struct DenseIndex<const D: usize> {
     cells: Option<CellGrid<D>>,
     /// `cell_start[code]..cell_start[code + 1]` are the slots of cell `code`.
     cell_start: Vec<u32>,
-}
-
-/// A slice written at disjoint positions by several threads.
-#[derive(Clone, Copy)]
-struct Shared(*mut u32);
-// SAFETY: used only where every position is written by exactly one thread.
-unsafe impl Send for Shared {}
-unsafe impl Sync for Shared {}
-
-impl Shared {
-    /// Element `i` (a method, so that closures capture the wrapper whole).
-    #[inline(always)]
-    fn at(&self, i: usize) -> *mut u32 {
-        self.0.wrapping_add(i)
-    }
 }
 
 impl<const D: usize> CellIndex<D> for DenseIndex<D> {

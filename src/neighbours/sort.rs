@@ -20,12 +20,21 @@ pub(crate) struct RadixSorter {
     histograms: Vec<[u32; BUCKETS]>,
 }
 
-/// A slice written at disjoint positions by several threads.
+/// A slice written at disjoint positions by several threads (the radix
+/// scatter here, the cell tables of the searches).
 #[derive(Clone, Copy)]
-struct Shared(*mut u32);
-// SAFETY: every position is written by exactly one thread (the scatter below).
+pub(super) struct Shared(pub(super) *mut u32);
+// SAFETY: used only where every position is written by exactly one thread.
 unsafe impl Send for Shared {}
 unsafe impl Sync for Shared {}
+
+impl Shared {
+    /// Element `i` (a method, so that closures capture the wrapper whole).
+    #[inline(always)]
+    pub(super) fn at(&self, i: usize) -> *mut u32 {
+        self.0.wrapping_add(i)
+    }
+}
 
 impl RadixSorter {
     /// Writes into `order` the indices `0..keys.len()` sorted by `keys[i]`

@@ -11,6 +11,7 @@
 //! since a bucket mixes cells, separations take the full minimum image.
 
 use super::cell_search::{Adjacent, CellIndex, CellSearch};
+use super::sort::Shared;
 use crate::domain::Domain;
 use crate::math::Vector;
 use rayon::prelude::*;
@@ -67,20 +68,6 @@ impl<const D: usize> BucketIndex<D> {
             h ^= c[k].wrapping_mul(PRIMES[k]);
         }
         (h as u64 % self.buckets as u64) as u32
-    }
-}
-
-/// A slice written at disjoint positions by several threads.
-#[derive(Clone, Copy)]
-struct Shared(*mut u32);
-// SAFETY: used only where every position is written by exactly one thread.
-unsafe impl Send for Shared {}
-unsafe impl Sync for Shared {}
-
-impl Shared {
-    #[inline(always)]
-    fn at(&self, i: usize) -> *mut u32 {
-        self.0.wrapping_add(i)
     }
 }
 

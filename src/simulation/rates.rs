@@ -7,6 +7,7 @@ use super::{Model, Simulation, SimulationError};
 use crate::kernels::muller::{Spiky, Viscosity as ViscosityKernel};
 use crate::kernels::{Kernel, KernelVisitor, ScaledKernel};
 use crate::math::Vector;
+use crate::particles::Particles;
 use crate::physics::adami2012::WallSums;
 use crate::physics::pair::Pair;
 use crate::physics::pressure::Pressure;
@@ -39,6 +40,23 @@ pub(crate) struct Scratch<const D: usize> {
     viscous_velocity: Vec<Vector<D>>,
     viscous_weight: Vec<f64>,
     fluid: Vec<f64>,
+}
+
+impl<const D: usize> Scratch<D> {
+    /// The inputs of the fast loops: these arrays with the particles' own.
+    fn lane_inputs<'a>(&'a self, p: &'a Particles<D>, sound_speed: &'a [f64]) -> LaneInputs<'a, D> {
+        LaneInputs {
+            position: &p.position,
+            velocity: &self.continuity_velocity,
+            viscous_velocity: &self.viscous_velocity,
+            viscous_weight: &self.viscous_weight,
+            fluid: &self.fluid,
+            mass: &p.mass,
+            density: &p.density,
+            pressure_over_density2: &self.pressure_over_density2,
+            sound_speed,
+        }
+    }
 }
 
 /// The fast loops' viscosity, when the model fits them.
@@ -242,18 +260,7 @@ fn rates<K: Kernel, const D: usize>(sim: &mut Simulation<D>, kernel: K) {
         sim.fill_scratch();
         let lane_model = sim.lane_model(kernel, viscosity);
         let p = &sim.particles;
-        let s = &sim.scratch;
-        let inputs = LaneInputs {
-            position: &p.position,
-            velocity: &s.continuity_velocity,
-            viscous_velocity: &s.viscous_velocity,
-            viscous_weight: &s.viscous_weight,
-            fluid: &s.fluid,
-            mass: &p.mass,
-            density: &p.density,
-            pressure_over_density2: &s.pressure_over_density2,
-            sound_speed: &sim.sound_speed,
-        };
+        let inputs = sim.scratch.lane_inputs(p, &sim.sound_speed);
         let (lists, wall, g) = (&sim.lists, &sim.wall, gravity::acceleration(model.gravity));
         sim.acceleration.par_iter_mut().enumerate().with_min_len(64).for_each(|(i, a)| {
             *a = if wall[i] {
@@ -351,18 +358,7 @@ fn density_rates<K: Kernel, const D: usize>(sim: &mut Simulation<D>, kernel: K) 
         sim.fill_scratch();
         let lane_model = sim.lane_model(kernel, viscosity);
         let p = &sim.particles;
-        let s = &sim.scratch;
-        let inputs = LaneInputs {
-            position: &p.position,
-            velocity: &s.continuity_velocity,
-            viscous_velocity: &s.viscous_velocity,
-            viscous_weight: &s.viscous_weight,
-            fluid: &s.fluid,
-            mass: &p.mass,
-            density: &p.density,
-            pressure_over_density2: &s.pressure_over_density2,
-            sound_speed: &sim.sound_speed,
-        };
+        let inputs = sim.scratch.lane_inputs(p, &sim.sound_speed);
         let (lists, wall) = (&sim.lists, &sim.wall);
         sim.density_rate.par_iter_mut().enumerate().with_min_len(64).for_each(|(i, rate)| {
             *rate = if wall[i] { 0.0 } else { lane_density_rate(&lane_model, i, lists.neighbours(i), &inputs) };
