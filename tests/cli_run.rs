@@ -173,7 +173,8 @@ fn the_scene_list_and_a_step_benchmark() {
 #[test]
 fn ctrl_c_checkpoints_and_the_restarted_run_is_bit_identical() {
     let dir = tempfile::tempdir().unwrap();
-    let long = SMALL.replace("end_time = 0.02", "end_time = 0.2").replace("interval = 0.005", "interval = 0.02");
+    // A run far too long to finish before the signal arrives.
+    let long = SMALL.replace("end_time = 0.02", "end_time = 1000.0").replace("interval = 0.005", "interval = 0.02");
     let scene = write_scene(dir.path(), "long.toml", &long);
     let out = dir.path().join("run");
     let child = Command::new(env!("CARGO_BIN_EXE_sph"))
@@ -191,19 +192,18 @@ fn ctrl_c_checkpoints_and_the_restarted_run_is_bit_identical() {
     assert!(Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap().success());
     let result = child.wait_with_output().unwrap();
     let stderr = text(&result.stderr);
-    if result.status.success() {
-        // The run finished before the signal arrived: nothing to restart.
-        return;
-    }
     assert_eq!(result.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("interrupted") && stderr.contains("--restart"), "{stderr}");
     let state = sph::io::checkpoint::RunState::read(&out.join("checkpoint.bin")).unwrap();
-    assert!(state.time > 0.0 && state.time < 0.2);
-    let result = sph(&["run", "--restart", out.join("checkpoint.bin").to_str().unwrap()]);
+    assert!(state.time >= 0.02 && state.time < 1000.0, "checkpoint at t = {}", state.time);
+    // Both runs stop at the same time, past frame 10, after the interruption.
+    let end = format!("{}", (state.time / 0.02).ceil() * 0.02 + 0.21);
+    let checkpoint = out.join("checkpoint.bin");
+    let result = sph(&["run", "--restart", checkpoint.to_str().unwrap(), "--end-time", &end]);
     assert!(result.status.success(), "{}", text(&result.stderr));
     assert!(text(&result.stdout).contains("continuing from t = "));
     let straight = dir.path().join("straight");
-    assert!(sph(&["run", &scene, "--out", straight.to_str().unwrap()]).status.success());
+    assert!(sph(&["run", &scene, "--out", straight.to_str().unwrap(), "--end-time", &end]).status.success());
     let a = std::fs::read(straight.join("checkpoint.bin")).unwrap();
     let b = std::fs::read(out.join("checkpoint.bin")).unwrap();
     assert!(a == b, "the final states differ");

@@ -34,10 +34,19 @@ enum Command {
 
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
+    let mut pool = rayon::ThreadPoolBuilder::new().stack_size(8 << 20);
     if let Some(threads) = cli.threads {
-        rayon::ThreadPoolBuilder::new().num_threads(threads as usize).build_global()?;
+        pool = pool.num_threads(threads as usize);
     }
-    match cli.command {
+    pool.build_global()?;
+    // The command runs on a worker of the pool: its parallel loops then start
+    // from a worker, and the caller is not put to sleep and woken for each.
+    rayon::scope(|_| dispatch(cli.command))
+}
+
+/// Runs one command.
+fn dispatch(command: Command) -> anyhow::Result<()> {
+    match command {
         Command::Run(args) => run::run(args),
         Command::Scenes => {
             run::scenes();

@@ -83,7 +83,10 @@ impl EquationOfState {
         match *self {
             Self::Linear { stiffness, .. } => stiffness.sqrt(),
             Self::Tait { rest_density, sound_speed, gamma, .. } => {
-                sound_speed * (rho / rest_density).max(0.0).powf(0.5 * (gamma - 1.0))
+                let ratio = (rho / rest_density).max(0.0);
+                // γ = 7: the exponent (γ − 1)/2 is 3.
+                let power = if gamma == 7.0 { ratio * ratio * ratio } else { ratio.powf(0.5 * (gamma - 1.0)) };
+                sound_speed * power
             }
             Self::IdealGas { gamma, internal_energy } => ((gamma - 1.0) * internal_energy).sqrt(),
         }

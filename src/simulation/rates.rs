@@ -15,6 +15,7 @@ use crate::physics::viscosity::Viscosity;
 use crate::physics::{continuity, density, gravity, lind2012, molteni_colagrossi2009, xsph};
 use crate::scene::DensityMethod;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 impl<const D: usize> Simulation<D> {
@@ -213,13 +214,18 @@ fn rates<K: Kernel, const D: usize>(sim: &mut Simulation<D>, kernel: K) {
     // walls that have any: those in some fluid particle's list.
     let (velocity, rho, pressure) = (&p.velocity, &p.density, &p.pressure);
     let g = model.gravity;
-    let mut touched: Vec<u32> = (0..n)
-        .into_par_iter()
-        .filter(|&i| !wall[i])
-        .flat_map_iter(|i| lists.neighbours(i).iter().copied().filter(|&j| wall[j as usize]))
-        .collect();
-    touched.par_sort_unstable();
-    touched.dedup();
+    // Marking is idempotent, so the set (and its order, by index) does not
+    // depend on the threads.
+    let seen: Vec<AtomicBool> = (0..n).map(|_| AtomicBool::new(false)).collect();
+    (0..n).into_par_iter().filter(|&i| !wall[i]).for_each(|i| {
+        for &j in lists.neighbours(i) {
+            if wall[j as usize] {
+                seen[j as usize].store(true, Ordering::Relaxed);
+            }
+        }
+    });
+    let touched: Vec<u32> =
+        (0..n as u32).into_par_iter().filter(|&i| seen[i as usize].load(Ordering::Relaxed)).collect();
     let search = &sim.search;
     let walls: Vec<(usize, f64, Vector<D>)> = touched
         .par_iter()
@@ -255,7 +261,7 @@ fn rates<K: Kernel, const D: usize>(sim: &mut Simulation<D>, kernel: K) {
 
     // Forces and rates, one pass over each fluid particle's neighbours.
     let start = Instant::now();
-    let fast = lane_viscosity(&model).filter(|_| !REFERENCE_LOOPS.load(std::sync::atomic::Ordering::Relaxed));
+    let fast = lane_viscosity(&model).filter(|_| !REFERENCE_LOOPS.load(Ordering::Relaxed));
     if let Some(viscosity) = fast {
         sim.fill_scratch();
         let lane_model = sim.lane_model(kernel, viscosity);
@@ -353,7 +359,7 @@ impl<const D: usize> KernelVisitor for DensityRates<'_, D> {
 /// with the current velocities, over the current lists.
 fn density_rates<K: Kernel, const D: usize>(sim: &mut Simulation<D>, kernel: K) {
     let start = Instant::now();
-    let fast = lane_viscosity(&sim.model).filter(|_| !REFERENCE_LOOPS.load(std::sync::atomic::Ordering::Relaxed));
+    let fast = lane_viscosity(&sim.model).filter(|_| !REFERENCE_LOOPS.load(Ordering::Relaxed));
     if let Some(viscosity) = fast {
         sim.fill_scratch();
         let lane_model = sim.lane_model(kernel, viscosity);
