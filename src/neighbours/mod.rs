@@ -255,9 +255,13 @@ impl<const D: usize> NeighbourSearch<D> {
 
     /// Rebuilds the search for new positions. Refuses non-finite positions and
     /// positions outside the box on a periodic axis, leaving the search as it was.
+    /// Runs on a worker of the current rayon pool (the caller waits once, not
+    /// once per parallel pass).
     pub fn update(&mut self, positions: &[Vector<D>]) -> Result<(), SearchError> {
         let bounds = check_positions(&self.domain, positions)?;
-        on_structure!(&mut self.structure, s => s.rebuild(positions, bounds, &self.domain, self.radius));
+        let (domain, radius) = (&self.domain, self.radius);
+        let structure = &mut self.structure;
+        rayon::scope(|_| on_structure!(structure, s => s.rebuild(positions, bounds, domain, radius)));
         self.len = positions.len();
         Ok(())
     }
@@ -281,14 +285,14 @@ impl<const D: usize> NeighbourSearch<D> {
     /// Fills `lists` with every particle's neighbours, in parallel. The lists'
     /// buffers are reused, so repeated calls of similar size do not allocate.
     pub fn fill_lists(&self, lists: &mut NeighbourLists) {
-        on_structure!(&self.structure, s => s.fill_lists(lists, None))
+        rayon::scope(|_| on_structure!(&self.structure, s => s.fill_lists(lists, None)))
     }
 
     /// Like [`fill_lists`](Self::fill_lists), but the particles with
     /// `skip[i]` get empty lists (they still appear in the others' lists).
     pub fn fill_lists_except(&self, lists: &mut NeighbourLists, skip: &[bool]) {
         assert_eq!(skip.len(), self.len, "one flag per particle");
-        on_structure!(&self.structure, s => s.fill_lists(lists, Some(skip)))
+        rayon::scope(|_| on_structure!(&self.structure, s => s.fill_lists(lists, Some(skip))))
     }
 
     /// A permutation along the z-order (Morton) curve of the search's cells:

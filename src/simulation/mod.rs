@@ -223,7 +223,16 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// Advances by one step, up to `end_time` at most, and returns what happened.
+    ///
+    /// The step runs on a worker of the current rayon pool (called from
+    /// outside the pool, the caller waits once per step rather than once per
+    /// parallel loop).
     pub fn step(&mut self, end_time: f64) -> Result<StepReport, SimulationError> {
+        rayon::scope(|_| self.step_in_pool(end_time))
+    }
+
+    /// [`step`](Self::step), on a worker of the pool.
+    fn step_in_pool(&mut self, end_time: f64) -> Result<StepReport, SimulationError> {
         if !self.rates_current {
             self.compute_rates()?;
         }
