@@ -65,6 +65,15 @@ pub trait Kernel: Copy + Send + Sync + fmt::Debug + 'static {
     /// The second derivative `f''(q)`, zero for `q ≥ 1`.
     fn shape_second_derivative(&self, dim: usize, q: f64) -> f64;
 
+    /// `f'(q)/q`, the factor of the gradient (`∇W ∝ r_ij f'(q)/q`), zero for
+    /// `q ≥ 1`. The default divides, and gives 0 at `q = 0`; kernels whose
+    /// `f'` carries a factor `q` override it with the polynomial, which hot
+    /// loops evaluate without a division.
+    #[inline(always)]
+    fn shape_derivative_over_q(&self, dim: usize, q: f64) -> f64 {
+        if q > 0.0 { self.shape_derivative(dim, q) / q } else { 0.0 }
+    }
+
     /// The radial Laplacian of the shape, `f''(q) + (dim − 1) f'(q) / q`.
     ///
     /// At `q = 0` the default uses the limit `dim · f''(0)`, valid for kernels
@@ -163,6 +172,13 @@ impl<K: Kernel, const D: usize> ScaledKernel<K, D> {
     #[inline(always)]
     pub fn dw_dr(&self, r: f64) -> f64 {
         self.derivative_scale * self.kernel.shape_derivative(D, r * self.inv_h)
+    }
+
+    /// `(dW/dr)/r`, so that `∇_i W = r_ij · dw_dr_over_r(r)`; for `r > 0`
+    /// (at `r = 0` it is the limit where the kernel has one, else 0).
+    #[inline(always)]
+    pub fn dw_dr_over_r(&self, r: f64) -> f64 {
+        self.derivative_scale * self.inv_h * self.kernel.shape_derivative_over_q(D, r * self.inv_h)
     }
 
     /// `∇_i W` for the separation `r_ij = x_i − x_j` of length `r > 0`; zero at `r = 0`.
@@ -297,6 +313,9 @@ impl Kernel for KernelKind {
     }
     fn shape_second_derivative(&self, dim: usize, q: f64) -> f64 {
         dispatch!(self, k => k.shape_second_derivative(dim, q))
+    }
+    fn shape_derivative_over_q(&self, dim: usize, q: f64) -> f64 {
+        dispatch!(self, k => k.shape_derivative_over_q(dim, q))
     }
     fn shape_laplacian(&self, dim: usize, q: f64) -> f64 {
         dispatch!(self, k => k.shape_laplacian(dim, q))

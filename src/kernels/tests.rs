@@ -180,6 +180,30 @@ fn derivatives_match_finite_differences() {
     });
 }
 
+/// `f'(q)/q` (the gradient factor of the hot loops) times `q` is `f'(q)`,
+/// and the scaled `(dW/dr)/r` is `dW/dr` over `r`, for every kernel.
+#[test]
+fn gradient_factor_is_the_derivative_over_r() {
+    for_each_kernel_and_dim(|k, dim| {
+        for i in 1..200 {
+            let q = i as f64 / 200.0;
+            let (over_q, derivative) = (k.shape_derivative_over_q(dim, q), k.shape_derivative(dim, q));
+            assert!(
+                (over_q * q - derivative).abs() <= 1e-12 * derivative.abs().max(1e-300),
+                "{k} in {dim}D at q = {q}: f'/q = {over_q}, f' = {derivative}"
+            );
+        }
+        assert_eq!(k.shape_derivative_over_q(dim, 1.0), 0.0, "{k} in {dim}D at q = 1");
+    });
+    let w = ScaledKernel::<_, 3>::new(KernelKind::WendlandC2, 0.3);
+    for r in [0.01, 0.1, 0.2, 0.29] {
+        let expect = w.dw_dr(r) / r;
+        assert!((w.dw_dr_over_r(r) - expect).abs() <= 1e-12 * expect.abs(), "r = {r}");
+    }
+    // Wendland's f'(q)/q has a finite limit at 0 (−20 for C2 in 2D/3D).
+    assert_eq!(KernelKind::WendlandC2.shape_derivative_over_q(3, 0.0), -20.0);
+}
+
 #[test]
 fn laplacian_is_the_radial_laplacian() {
     for_each_kernel_and_dim(|k, dim| {

@@ -10,8 +10,8 @@ use std::f64::consts::PI;
 
 macro_rules! wendland {
     ($(#[$doc:meta])* $name:ident, $label:literal,
-     one_d: ($v1:expr, $d1:expr, $s1:expr $(,)?),
-     multi_d: ($vm:expr, $dm:expr, $sm:expr $(,)?),
+     one_d: ($v1:expr, $dq1:expr, $s1:expr $(,)?),
+     multi_d: ($vm:expr, $dqm:expr, $sm:expr $(,)?),
      [$c1:expr, $c2:expr, $c3:expr]) => {
         $(#[$doc])*
         #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -38,8 +38,13 @@ macro_rules! wendland {
             }
             #[inline(always)]
             fn shape_derivative(&self, dim: usize, q: f64) -> f64 {
+                q * self.shape_derivative_over_q(dim, q)
+            }
+            // f'(q) carries a factor q: f'(q)/q is a polynomial, with no division.
+            #[inline(always)]
+            fn shape_derivative_over_q(&self, dim: usize, q: f64) -> f64 {
                 let t = (1.0 - q).max(0.0);
-                if dim == 1 { $d1(q, t) } else { $dm(q, t) }
+                if dim == 1 { $dq1(q, t) } else { $dqm(q, t) }
             }
             #[inline(always)]
             fn shape_second_derivative(&self, dim: usize, q: f64) -> f64 {
@@ -57,12 +62,12 @@ wendland!(
     "wendland-c2",
     one_d: (
         |q: f64, t: f64| t * t * t * (1.0 + 3.0 * q),
-        |q: f64, t: f64| -12.0 * q * t * t,
+        |_q: f64, t: f64| -12.0 * t * t,
         |q: f64, t: f64| 12.0 * t * (3.0 * q - 1.0),
     ),
     multi_d: (
         |q: f64, t: f64| { let t2 = t * t; t2 * t2 * (1.0 + 4.0 * q) },
-        |q: f64, t: f64| -20.0 * q * t * t * t,
+        |_q: f64, t: f64| -20.0 * t * t * t,
         |q: f64, t: f64| 20.0 * t * t * (4.0 * q - 1.0),
     ),
     [5.0 / 4.0, 7.0 / PI, 21.0 / (2.0 * PI)]
@@ -75,12 +80,12 @@ wendland!(
     "wendland-c4",
     one_d: (
         |q: f64, t: f64| { let t2 = t * t; t2 * t2 * t * (1.0 + q * (5.0 + 8.0 * q)) },
-        |q: f64, t: f64| { let t2 = t * t; -14.0 * q * t2 * t2 * (1.0 + 4.0 * q) },
+        |q: f64, t: f64| { let t2 = t * t; -14.0 * t2 * t2 * (1.0 + 4.0 * q) },
         |q: f64, t: f64| 14.0 * t * t * t * (q * (24.0 * q - 3.0) - 1.0),
     ),
     multi_d: (
         |q: f64, t: f64| { let t2 = t * t; t2 * t2 * t2 * (1.0 + q * (6.0 + 35.0 / 3.0 * q)) },
-        |q: f64, t: f64| { let t2 = t * t; -56.0 / 3.0 * q * t2 * t2 * t * (1.0 + 5.0 * q) },
+        |q: f64, t: f64| { let t2 = t * t; -56.0 / 3.0 * t2 * t2 * t * (1.0 + 5.0 * q) },
         |q: f64, t: f64| { let t2 = t * t; 56.0 / 3.0 * t2 * t2 * (q * (35.0 * q - 4.0) - 1.0) },
     ),
     [3.0 / 2.0, 9.0 / PI, 495.0 / (32.0 * PI)]
@@ -93,12 +98,12 @@ wendland!(
     "wendland-c6",
     one_d: (
         |q: f64, t: f64| { let t2 = t * t; t2 * t2 * t2 * t * (1.0 + q * (7.0 + q * (19.0 + 21.0 * q))) },
-        |q: f64, t: f64| { let t2 = t * t; -6.0 * q * t2 * t2 * t2 * (3.0 + q * (18.0 + 35.0 * q)) },
+        |q: f64, t: f64| { let t2 = t * t; -6.0 * t2 * t2 * t2 * (3.0 + q * (18.0 + 35.0 * q)) },
         |q: f64, t: f64| { let t2 = t * t; 18.0 * t2 * t2 * t * (q * (q * (105.0 * q + 13.0) - 5.0) - 1.0) },
     ),
     multi_d: (
         |q: f64, t: f64| { let t4 = (t * t) * (t * t); t4 * t4 * (1.0 + q * (8.0 + q * (25.0 + 32.0 * q))) },
-        |q: f64, t: f64| { let t2 = t * t; -22.0 * q * t2 * t2 * t2 * t * (1.0 + q * (7.0 + 16.0 * q)) },
+        |q: f64, t: f64| { let t2 = t * t; -22.0 * t2 * t2 * t2 * t * (1.0 + q * (7.0 + 16.0 * q)) },
         |q: f64, t: f64| { let t2 = t * t; 22.0 * t2 * t2 * t2 * (q * (q * (160.0 * q + 15.0) - 6.0) - 1.0) },
     ),
     [55.0 / 32.0, 78.0 / (7.0 * PI), 1365.0 / (64.0 * PI)]

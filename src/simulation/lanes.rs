@@ -100,8 +100,8 @@ fn geometry<K: Kernel, const D: usize>(
     }
     for l in 0..LANES {
         let r = r2[l].sqrt();
-        let dw = model.kernel.dw_dr(r);
-        g[l] = if r > 0.0 { dw / r } else { 0.0 };
+        let g_r = model.kernel.dw_dr_over_r(r);
+        g[l] = if r > 0.0 { g_r } else { 0.0 };
     }
 }
 
@@ -175,8 +175,12 @@ pub(crate) fn acceleration<K: Kernel, const D: usize>(
             LaneViscosity::None => {}
             LaneViscosity::Artificial(alpha, beta) => {
                 for l in 0..LANES {
-                    let mu = h * vr[l] / (r2[l] + eta2);
-                    let pi = (-alpha * 0.5 * (c_i + c[l]) * mu + beta * mu * mu) / (0.5 * (rho_i + rho[l]));
+                    // One division for μ = h v·r/(r² + η²) and 1/ρ̄ = 2/(ρ_i + ρ_j).
+                    let (distance, density_sum) = (r2[l] + eta2, rho_i + rho[l]);
+                    let inverse = 1.0 / (distance * density_sum);
+                    let mu = h * vr[l] * density_sum * inverse;
+                    let inverse_mean_density = 2.0 * distance * inverse;
+                    let pi = (-alpha * 0.5 * (c_i + c[l]) * mu + beta * mu * mu) * inverse_mean_density;
                     let approaching = if vr[l] < 0.0 { weight[l] } else { 0.0 };
                     radial[l] -= m[l] * pi * g[l] * approaching;
                 }
