@@ -233,7 +233,11 @@ impl<'a, const D: usize> Output<'a, D> {
                 (x, y, if by_pressure { p.pressure[i] } else { p.velocity[i].norm() })
             })
             .collect();
-        let background = order.iter().filter(|&&i| sim.wall[i]).map(|&i| coords(i)).collect();
+        // In 3D, the walls across the fluid's depth only (floor and end walls):
+        // the front and back walls would cover the whole view.
+        let (near, far) = fluid_depth_span(sim);
+        let across = |i: usize| D != 3 || (near..=far).contains(&p.position[i][1]);
+        let background = order.iter().filter(|&&i| sim.wall[i] && across(i)).map(|&i| coords(i)).collect();
         let (lo, hi) = (sim.domain.min(), sim.domain.max());
         let plot = ColourPlot {
             title: format!("{}, t = {:.4} s", self.scene.name_or("sph run"), sim.time),
@@ -248,6 +252,14 @@ impl<'a, const D: usize> Output<'a, D> {
         };
         Ok(colour_plot(path, &plot)?)
     }
+}
+
+/// The smallest and largest second coordinate (the depth of a 3D side view)
+/// of the fluid.
+fn fluid_depth_span<const D: usize>(sim: &Simulation<D>) -> (f64, f64) {
+    let p = &sim.particles;
+    let depth = (0..p.len()).filter(|&i| !sim.wall[i] && D > 1).map(|i| p.position[i][1]);
+    depth.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), y| (lo.min(y), hi.max(y)))
 }
 
 /// The fluid's (x, height) positions, height along the last axis.
