@@ -37,7 +37,7 @@ pub fn density_rate<const D: usize>(
 mod tests {
     use super::*;
     use crate::kernels::KernelKind;
-    use crate::physics::test_support::{Lattice, SCENE_KERNELS, assert_close};
+    use crate::physics::test_support::{Lattice, SCENE_KERNELS, assert_close, hand_pair};
 
     /// Rest density `ρ₀` (kg/m³), reference sound speed `c₀` (m/s), `δ` and gravity of the tests.
     const RHO0: f64 = 1000.0;
@@ -56,20 +56,7 @@ mod tests {
     /// One pair against the formula evaluated by hand, under gravity.
     #[test]
     fn matches_the_formula_by_hand() {
-        let pair = Pair {
-            r_ij: Vector::new([0.03, 0.04]),
-            r: 0.05,
-            grad_w: Vector::new([-120.0, -160.0]),
-            w: 0.0,
-            v_ij: Vector::zeros(),
-            m_j: 0.22,
-            rho_i: 1000.0,
-            rho_j: 1100.0,
-            p_i: 0.0,
-            p_j: 0.0,
-            c_i: 0.0,
-            c_j: 0.0,
-        };
+        let pair = Pair { v_ij: Vector::zeros(), m_j: 0.22, ..hand_pair() };
         let hydrostatic = G * (RHO0 / (C0 * C0)); // (0, −24.525) kg/m⁴
         // Excess 1100 − 1000 − 24.525 · 0.04 = 99.019; (x_j − x_i)·∇W = 0.03 · 120 + 0.04 · 160 = 10;
         // ψ·∇W = 2 · 99.019 · 10/0.0025 = 792 152; δ h c₀ = 0.1; m_j/ρ_j = 2e-4.

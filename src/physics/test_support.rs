@@ -164,6 +164,27 @@ impl<const D: usize> Lattice<D> {
     }
 }
 
+/// A 2D pair with round numbers, for terms evaluated by hand: `r_ij = (0.03, 0.04)`
+/// (`r = 0.05`), `∇W = (−120, −160)` (along −r_ij, as for a decreasing kernel),
+/// `v_ij = (−1, −2)`, `m_j = 0.1`, `ρ_i = 1000`, `ρ_j = 1100`, no pressure, no
+/// sound speed; tests change what their term reads.
+pub(crate) fn hand_pair() -> Pair<2> {
+    Pair {
+        r_ij: Vector::new([0.03, 0.04]),
+        r: 0.05,
+        grad_w: Vector::new([-120.0, -160.0]),
+        w: 0.0,
+        v_ij: Vector::new([-1.0, -2.0]),
+        m_j: 0.1,
+        rho_i: 1000.0,
+        rho_j: 1100.0,
+        p_i: 0.0,
+        p_j: 0.0,
+        c_i: 0.0,
+        c_j: 0.0,
+    }
+}
+
 /// The support radius of [`unequal_pair`] (m).
 pub(crate) const UNEQUAL_SUPPORT: f64 = 0.1;
 

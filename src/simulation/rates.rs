@@ -27,7 +27,7 @@ impl<const D: usize> Simulation<D> {
         self.search.fill_lists_except(&mut self.lists, &self.wall);
         self.timings.search += start.elapsed().as_secs_f64();
         let kernel = self.model.kernel;
-        kernel.visit(Rates { sim: self });
+        kernel.visit(Pass::Rates(self));
         self.rates_current = true;
         Ok(())
     }
@@ -167,14 +167,21 @@ fn lane_density_rate<K: Kernel, const D: usize>(m: &LaneModel<K, D>, i: usize, n
     lanes::density_rate(m, i, n, x)
 }
 
-struct Rates<'a, const D: usize> {
-    sim: &'a mut Simulation<D>,
+/// The pair passes, run with the scene's kernel as a concrete type.
+enum Pass<'a, const D: usize> {
+    /// Search done: densities, pressures, walls, forces ([`rates`]).
+    Rates(&'a mut Simulation<D>),
+    /// The continuity equation's rates ([`density_rates`]).
+    DensityRates(&'a mut Simulation<D>),
 }
 
-impl<const D: usize> KernelVisitor for Rates<'_, D> {
+impl<const D: usize> KernelVisitor for Pass<'_, D> {
     type Output = ();
     fn visit<K: Kernel>(self, kernel: K) {
-        rates(self.sim, kernel);
+        match self {
+            Self::Rates(sim) => rates(sim, kernel),
+            Self::DensityRates(sim) => density_rates(sim, kernel),
+        }
     }
 }
 
@@ -344,17 +351,6 @@ fn rates<K: Kernel, const D: usize>(sim: &mut Simulation<D>, kernel: K) {
     sim.timings.forces += start.elapsed().as_secs_f64();
 }
 
-struct DensityRates<'a, const D: usize> {
-    sim: &'a mut Simulation<D>,
-}
-
-impl<const D: usize> KernelVisitor for DensityRates<'_, D> {
-    type Output = ();
-    fn visit<K: Kernel>(self, kernel: K) {
-        density_rates(self.sim, kernel);
-    }
-}
-
 /// `dρ/dt` of the continuity equation (and δ-SPH) at the current positions
 /// with the current velocities, over the current lists.
 fn density_rates<K: Kernel, const D: usize>(sim: &mut Simulation<D>, kernel: K) {
@@ -425,7 +421,7 @@ impl<const D: usize> Simulation<D> {
             return;
         }
         let kernel = self.model.kernel;
-        kernel.visit(DensityRates { sim: self });
+        kernel.visit(Pass::DensityRates(self));
         let start = Instant::now();
         let p = &mut self.particles;
         p.density.par_iter_mut().zip(&self.density_rate).zip(&self.wall).for_each(|((rho, rate), w)| {

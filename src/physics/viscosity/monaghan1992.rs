@@ -25,7 +25,7 @@ pub fn acceleration<const D: usize>(pair: &Pair<D>, h: f64, alpha: f64, beta: f6
 mod tests {
     use super::*;
     use crate::kernels::KernelKind;
-    use crate::physics::test_support::{Lattice, UNEQUAL_SUPPORT, assert_momentum_conserving, unequal_pair};
+    use crate::physics::test_support::{Lattice, UNEQUAL_SUPPORT, assert_momentum_conserving, hand_pair, unequal_pair};
 
     /// `(α, β)` of the tests, both terms on.
     const ALPHA: f64 = 0.1;
@@ -37,22 +37,7 @@ mod tests {
     /// One pair against Monaghan's formula evaluated by hand.
     #[test]
     fn matches_the_formula_by_hand() {
-        let r_ij = Vector::new([0.03, 0.04]);
-        let pair = Pair {
-            r_ij,
-            r: 0.05,
-            // Any gradient along −r_ij (a decreasing kernel): the term scales it.
-            grad_w: Vector::new([-120.0, -160.0]),
-            w: 0.0,
-            v_ij: Vector::new([-1.0, -2.0]),
-            m_j: 0.1,
-            rho_i: 1000.0,
-            rho_j: 1100.0,
-            p_i: 0.0,
-            p_j: 0.0,
-            c_i: 10.0,
-            c_j: 20.0,
-        };
+        let pair = Pair { c_i: 10.0, c_j: 20.0, ..hand_pair() };
         // h = 0.05: v·r = −0.11, μ = 0.05 · (−0.11)/(0.0025 + 0.01 · 0.0025) = −2.178218,
         // c̄ = 15, ρ̄ = 1050, Π = (0.1 · 15 · 2.178218 + 0.2 · 2.178218²)/1050 = 4.015479e-3,
         // a = −m_j Π ∇W = 0.1 · 4.015479e-3 · (120, 160).

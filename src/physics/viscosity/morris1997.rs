@@ -19,7 +19,7 @@ mod tests {
     use super::*;
     use crate::kernels::KernelKind;
     use crate::physics::test_support::{
-        Lattice, SCENE_KERNELS, assert_close, assert_momentum_conserving, quadratic_velocity,
+        Lattice, SCENE_KERNELS, assert_close, assert_momentum_conserving, hand_pair, quadratic_velocity,
     };
 
     /// On a lattice in a quadratic velocity field the sum approaches (μ/ρ_i)∇²v, in 2D and 3D.
@@ -50,20 +50,7 @@ mod tests {
     /// One pair against the formula evaluated by hand, with `0.01 h²` of the smoothing length `h`.
     #[test]
     fn matches_the_formula_by_hand() {
-        let pair = Pair {
-            r_ij: Vector::new([0.03, 0.04]),
-            r: 0.05,
-            grad_w: Vector::new([-120.0, -160.0]),
-            w: 0.0,
-            v_ij: Vector::new([-1.0, -2.0]),
-            m_j: 0.1,
-            rho_i: 1000.0,
-            rho_j: 1100.0,
-            p_i: 0.0,
-            p_j: 0.0,
-            c_i: 0.0,
-            c_j: 0.0,
-        };
+        let pair = hand_pair();
         // r·∇W = −10, r² + 0.01 h² = 0.002525 with h = 0.05:
         // factor = 0.1 · 2 · 1e-3 · (−10)/(1000 · 1100 · 0.002525) = −7.2007201e-7, a = factor · v_ij.
         let expect = Vector::new([7.2007201e-7, 1.44014401e-6]);
