@@ -101,21 +101,10 @@ pub fn summation_from_lists<K: Kernel, const D: usize>(
     let w = ScaledKernel::<K, D>::new(kernel, h);
     let w0 = w.w(0.0);
     let domain = *domain;
-    let vector = crate::simd::has_avx512();
     density.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, rho)| {
         let neighbours = lists.neighbours(i);
-        #[cfg(target_arch = "x86_64")]
-        let sum = if vector {
-            // SAFETY: the CPU supports AVX-512 (checked above).
-            unsafe { lane_sum_avx512(&w, &domain, positions[i], neighbours, positions, mass) }
-        } else {
-            lane_sum(&w, &domain, positions[i], neighbours, positions, mass)
-        };
-        #[cfg(not(target_arch = "x86_64"))]
-        let sum = {
-            let _ = vector;
-            lane_sum(&w, &domain, positions[i], neighbours, positions, mass)
-        };
+        let sum =
+            crate::simd::vectorised(LaneSum { w: &w, domain: &domain, x: positions[i], neighbours, positions, mass });
         *rho = mass[i] * w0 + sum;
     });
 }
@@ -125,6 +114,24 @@ pub fn summation_from_lists<K: Kernel, const D: usize>(
 /// result does not depend on how the work is split, and the kernel evaluations
 /// of a group can run as one vector instruction.
 const LANES: usize = 8;
+
+/// [`lane_sum`]'s arguments, as vectorisable work.
+struct LaneSum<'a, K: Kernel, const D: usize> {
+    w: &'a ScaledKernel<K, D>,
+    domain: &'a Domain<D>,
+    x: Vector<D>,
+    neighbours: &'a [u32],
+    positions: &'a [Vector<D>],
+    mass: &'a [f64],
+}
+
+impl<K: Kernel, const D: usize> crate::simd::LaneWork for LaneSum<'_, K, D> {
+    type Output = f64;
+    #[inline(always)]
+    fn run(self) -> f64 {
+        lane_sum(self.w, self.domain, self.x, self.neighbours, self.positions, self.mass)
+    }
+}
 
 /// `Σ_j m_j W(|x − x_j|)` over `neighbours`, in lanes.
 #[inline(always)]
@@ -161,23 +168,6 @@ fn lane_sum<K: Kernel, const D: usize>(
 fn reduce_lanes(lanes: &[f64; LANES]) -> f64 {
     let pairs = [lanes[0] + lanes[1], lanes[2] + lanes[3], lanes[4] + lanes[5], lanes[6] + lanes[7]];
     (pairs[0] + pairs[1]) + (pairs[2] + pairs[3])
-}
-
-/// [`lane_sum`] compiled for AVX-512, where the lane loop vectorises.
-///
-/// # Safety
-/// The CPU must support AVX-512F.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512vl,fma")]
-unsafe fn lane_sum_avx512<K: Kernel, const D: usize>(
-    w: &ScaledKernel<K, D>,
-    domain: &Domain<D>,
-    x: Vector<D>,
-    neighbours: &[u32],
-    positions: &[Vector<D>],
-    mass: &[f64],
-) -> f64 {
-    lane_sum(w, domain, x, neighbours, positions, mass)
 }
 
 #[cfg(test)]
@@ -259,10 +249,7 @@ mod tests {
     }
 
     #[test]
-    fn vector_and_scalar_lane_sums_agree_to_the_bit() {
-        if !crate::simd::has_avx512() {
-            return; // nothing to compare on this machine: both calls would be the scalar code
-        }
+    fn every_vector_level_gives_the_scalar_lane_sum_to_the_bit() {
         let (domain, p) =
             BoxSetup::new(10, 1.0).with_arrangement(Arrangement::Random { seed: 2 }).build::<3>().unwrap();
         let w = ScaledKernel::<_, 3>::new(crate::kernels::bspline::Quintic, 0.3);
@@ -270,9 +257,18 @@ mod tests {
         for count in [0, 1, 7, 8, 9, 100, 999] {
             let list = &neighbours[..count];
             let scalar = lane_sum(&w, &domain, p.position[0], list, &p.position, &p.mass);
-            // SAFETY: AVX-512 is present (checked above).
-            let vector = unsafe { lane_sum_avx512(&w, &domain, p.position[0], list, &p.position, &p.mass) };
-            assert_eq!(scalar.to_bits(), vector.to_bits(), "{count} neighbours");
+            for level in crate::simd::available_levels() {
+                let work = LaneSum {
+                    w: &w,
+                    domain: &domain,
+                    x: p.position[0],
+                    neighbours: list,
+                    positions: &p.position,
+                    mass: &p.mass,
+                };
+                let vector = crate::simd::at_level(level, work);
+                assert_eq!(scalar.to_bits(), vector.to_bits(), "{count} neighbours, {level:?}");
+            }
         }
     }
 

@@ -118,59 +118,58 @@ impl<const D: usize> Simulation<D> {
     }
 }
 
-/// The fast loops compiled for AVX-512, where the lane loops vectorise.
-///
-/// # Safety
-/// The CPU must support AVX-512F, AVX-512VL and FMA.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512vl,fma")]
-unsafe fn lane_acceleration_avx512<K: Kernel, const D: usize>(
-    m: &LaneModel<K, D>,
+/// One fluid particle's lane loop, as vectorisable work.
+struct LaneAt<'a, K: Kernel, const D: usize> {
+    model: &'a LaneModel<K, D>,
     i: usize,
-    n: &[u32],
-    x: &LaneInputs<D>,
-) -> Vector<D> {
-    lanes::acceleration(m, i, n, x)
+    neighbours: &'a [u32],
+    inputs: &'a LaneInputs<'a, D>,
 }
 
-/// See [`lane_acceleration_avx512`].
-///
-/// # Safety
-/// The CPU must support AVX-512F, AVX-512VL and FMA.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512vl,fma")]
-unsafe fn lane_density_rate_avx512<K: Kernel, const D: usize>(
-    m: &LaneModel<K, D>,
-    i: usize,
-    n: &[u32],
-    x: &LaneInputs<D>,
-) -> f64 {
-    lanes::density_rate(m, i, n, x)
+/// The pressure and viscous acceleration ([`lanes::acceleration`]).
+struct Acceleration<'a, K: Kernel, const D: usize>(LaneAt<'a, K, D>);
+
+impl<K: Kernel, const D: usize> crate::simd::LaneWork for Acceleration<'_, K, D> {
+    type Output = Vector<D>;
+    #[inline(always)]
+    fn run(self) -> Vector<D> {
+        let LaneAt { model, i, neighbours, inputs } = self.0;
+        lanes::acceleration(model, i, neighbours, inputs)
+    }
 }
 
+/// The continuity equation's rate ([`lanes::density_rate`]).
+struct DensityRate<'a, K: Kernel, const D: usize>(LaneAt<'a, K, D>);
+
+impl<K: Kernel, const D: usize> crate::simd::LaneWork for DensityRate<'_, K, D> {
+    type Output = f64;
+    #[inline(always)]
+    fn run(self) -> f64 {
+        let LaneAt { model, i, neighbours, inputs } = self.0;
+        lanes::density_rate(model, i, neighbours, inputs)
+    }
+}
+
+/// [`lanes::acceleration`] with the best vector instructions of the CPU.
 #[inline(always)]
 fn lane_acceleration<K: Kernel, const D: usize>(
-    m: &LaneModel<K, D>,
+    model: &LaneModel<K, D>,
     i: usize,
-    n: &[u32],
-    x: &LaneInputs<D>,
+    neighbours: &[u32],
+    inputs: &LaneInputs<D>,
 ) -> Vector<D> {
-    #[cfg(target_arch = "x86_64")]
-    if crate::simd::has_avx512() {
-        // SAFETY: the CPU supports AVX-512 and FMA (checked).
-        return unsafe { lane_acceleration_avx512(m, i, n, x) };
-    }
-    lanes::acceleration(m, i, n, x)
+    crate::simd::vectorised(Acceleration(LaneAt { model, i, neighbours, inputs }))
 }
 
+/// [`lanes::density_rate`] with the best vector instructions of the CPU.
 #[inline(always)]
-fn lane_density_rate<K: Kernel, const D: usize>(m: &LaneModel<K, D>, i: usize, n: &[u32], x: &LaneInputs<D>) -> f64 {
-    #[cfg(target_arch = "x86_64")]
-    if crate::simd::has_avx512() {
-        // SAFETY: the CPU supports AVX-512 and FMA (checked).
-        return unsafe { lane_density_rate_avx512(m, i, n, x) };
-    }
-    lanes::density_rate(m, i, n, x)
+fn lane_density_rate<K: Kernel, const D: usize>(
+    model: &LaneModel<K, D>,
+    i: usize,
+    neighbours: &[u32],
+    inputs: &LaneInputs<D>,
+) -> f64 {
+    crate::simd::vectorised(DensityRate(LaneAt { model, i, neighbours, inputs }))
 }
 
 /// The pair passes, run with the scene's kernel as a concrete type.

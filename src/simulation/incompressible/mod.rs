@@ -52,7 +52,7 @@ use crate::math::Vector;
 use crate::neighbours::NeighbourLists;
 use crate::physics::viscosity::{Viscosity, morris1997};
 use crate::scene::SolverMethod;
-use passes::{First, Pass, PassInputs, PassModel};
+use passes::{First, PairRowMut, PairTable, Pass, PassInputs, PassModel};
 use rayon::prelude::*;
 use std::time::Instant;
 
@@ -126,6 +126,8 @@ pub(crate) struct Scratch<const D: usize> {
     volume: Vec<f64>,
     /// 1 for fluid, 0 for walls.
     fluid: Vec<f64>,
+    /// The pairs' `V_j ∇W_ij`, found by the first pass.
+    pairs: PairTable<D>,
 }
 
 /// The mean of `max(r, 0)` over the fluid, summed in a fixed order.
@@ -149,15 +151,61 @@ fn iteration(method: SolverMethod) -> Iteration {
     }
 }
 
-struct FirstPass<'a, K: Kernel, const D: usize>(&'a PassModel<K, D>, &'a NeighbourLists, &'a PassInputs<'a, D>);
-impl<K: Kernel, const D: usize> Pass for FirstPass<'_, K, D> {
+/// The first pass for fluid particle `i`, filling its row of the pair table.
+struct FirstPass<'a, K: Kernel, const D: usize> {
+    model: &'a PassModel<K, D>,
+    lists: &'a NeighbourLists,
+    inputs: &'a PassInputs<'a, D>,
+    i: usize,
+    row: PairRowMut<'a, D>,
+}
+impl<K: Kernel, const D: usize> crate::simd::LaneWork for FirstPass<'_, K, D> {
     type Output = First<D>;
     #[inline(always)]
-    fn run(&self, i: usize) -> First<D> {
-        passes::first(self.0, i, self.1.neighbours(i), self.2)
+    fn run(self) -> First<D> {
+        passes::first(self.model, self.i, self.lists.neighbours(self.i), self.inputs, self.row)
     }
 }
 
+/// [`PressurePass`] on the pair table: the iterations' fast path.
+struct TablePressurePass<'a, const D: usize> {
+    lists: &'a NeighbourLists,
+    pairs: &'a PairTable<D>,
+    fluid: &'a [f64],
+    wall_rise: f64,
+    stiffness: &'a [f64],
+    base: &'a [Vector<D>],
+    dt: f64,
+}
+impl<const D: usize> Pass for TablePressurePass<'_, D> {
+    type Output = Vector<D>;
+    #[inline(always)]
+    fn run(&self, i: usize) -> Vector<D> {
+        let (neighbours, row) = (self.lists.neighbours(i), self.pairs.row(i));
+        passes::pressure_from_table(
+            i,
+            neighbours,
+            row,
+            self.fluid,
+            self.wall_rise,
+            self.stiffness,
+            self.base[i],
+            self.dt,
+        )
+    }
+}
+
+/// [`DivergencePass`] on the pair table: the iterations' fast path.
+struct TableDivergencePass<'a, const D: usize>(&'a NeighbourLists, &'a PairTable<D>, &'a [Vector<D>]);
+impl<const D: usize> Pass for TableDivergencePass<'_, D> {
+    type Output = f64;
+    #[inline(always)]
+    fn run(&self, i: usize) -> f64 {
+        passes::divergence_from_table(i, self.0.neighbours(i), self.1.row(i), self.2)
+    }
+}
+
+#[cfg(test)]
 struct PressurePass<'a, K: Kernel, const D: usize> {
     model: &'a PassModel<K, D>,
     lists: &'a NeighbourLists,
@@ -166,6 +214,7 @@ struct PressurePass<'a, K: Kernel, const D: usize> {
     base: &'a [Vector<D>],
     dt: f64,
 }
+#[cfg(test)]
 impl<K: Kernel, const D: usize> Pass for PressurePass<'_, K, D> {
     type Output = Vector<D>;
     #[inline(always)]
@@ -174,12 +223,14 @@ impl<K: Kernel, const D: usize> Pass for PressurePass<'_, K, D> {
     }
 }
 
+#[cfg(test)]
 struct DivergencePass<'a, K: Kernel, const D: usize>(
     &'a PassModel<K, D>,
     &'a NeighbourLists,
     &'a PassInputs<'a, D>,
     &'a [Vector<D>],
 );
+#[cfg(test)]
 impl<K: Kernel, const D: usize> Pass for DivergencePass<'_, K, D> {
     type Output = f64;
     #[inline(always)]
@@ -308,7 +359,7 @@ impl<const D: usize> Simulation<D> {
         }
         self.fill_inputs();
         let model = self.pass_model(kernel);
-        let s = &self.incompressible;
+        let s = &mut self.incompressible;
         let inputs = PassInputs {
             position: &self.particles.position,
             velocity: &s.velocity,
@@ -317,11 +368,20 @@ impl<const D: usize> Simulation<D> {
             wall_normal: &self.wall_normal,
             wall_depth: &self.wall_depth,
         };
+        s.pairs.resize(&self.lists);
+        let mut blocks = s.pairs.rows_mut();
         let mut out = vec![First::<D>::default(); n];
-        for_fluid(&FirstPass(&model, &self.lists, &inputs), &self.wall, &mut out, || First {
-            density_ratio: 1.0,
-            ..Default::default()
+        let (lists, wall) = (&self.lists, &self.wall);
+        out.par_chunks_mut(passes::TABLE_BLOCK).zip(blocks.par_iter_mut()).for_each(|(out, (first, rows))| {
+            for ((o, row), i) in out.iter_mut().zip(rows.drain(..)).zip(*first..) {
+                *o = if wall[i] {
+                    First { density_ratio: 1.0, ..Default::default() }
+                } else {
+                    crate::simd::vectorised(FirstPass { model: &model, lists, inputs: &inputs, i, row })
+                };
+            }
         });
+        drop(blocks);
         let g = self.model.gravity;
         let rho0 = self.model.rest_density;
         let s = &mut self.incompressible;
@@ -414,6 +474,9 @@ impl<const D: usize> Simulation<D> {
         self.fill_inputs();
         let n = self.particles.len();
         let mut model = self.pass_model(kernel);
+        // The divergence solve's field is no physical pressure: walls mirror it
+        // without the hydrostatic rise.
+        let wall_rise = if target == Target::Divergence { 0.0 } else { 1.0 };
         if target == Target::Divergence {
             model.gravity = Vector::zeros();
         }
@@ -451,8 +514,15 @@ impl<const D: usize> Simulation<D> {
                 wall_normal: &self.wall_normal,
                 wall_depth: &self.wall_depth,
             };
-            let pressure =
-                PressurePass { model: &model, lists: &self.lists, inputs: &inputs, stiffness: &k, base: &s.base, dt };
+            let pressure = TablePressurePass {
+                lists: &self.lists,
+                pairs: &s.pairs,
+                fluid: &s.fluid,
+                wall_rise,
+                stiffness: &k,
+                base: &s.base,
+                dt,
+            };
             for_fluid(&pressure, wall, &mut s.trial, Vector::zeros);
             if how.predicted_positions {
                 let (x, domain) = (&self.particles.position, self.domain);
@@ -462,7 +532,8 @@ impl<const D: usize> Simulation<D> {
                 for_fluid(&DensityPass(&model, &self.lists, &inputs, &s.predicted), wall, &mut s.residual, || 0.0);
                 s.residual.par_iter_mut().for_each(|r| *r -= 1.0);
             } else {
-                for_fluid(&DivergencePass(&model, &self.lists, &inputs, &s.trial), wall, &mut s.residual, || 0.0);
+                let divergence = TableDivergencePass(&self.lists, &s.pairs, &s.trial);
+                for_fluid(&divergence, wall, &mut s.residual, || 0.0);
                 let (rho, residual) = (&s.density_ratio, &mut s.residual);
                 residual.par_iter_mut().enumerate().for_each(|(i, r)| {
                     *r = match target {

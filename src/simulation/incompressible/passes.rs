@@ -11,7 +11,12 @@
 //!   a wall mirroring the fluid particle's `k_i`, continued hydrostatically
 //!   to the wall particle (see the pass);
 //! - [`divergence`]: `Σ_j V_j (u_i − u_j)·∇W_ij`, walls at rest;
-//! - [`density_at`]: `ρ̂_i` at other positions over the same lists (PCISPH).
+//! - [`density_at`]: `ρ̂_i` at other positions over the same lists (PCISPH);
+//! - [`pressure_from_table`] and [`divergence_from_table`]: the pressure and
+//!   divergence passes on the [`PairTable`] that [`first`] fills, the
+//!   iterations' fast path: the pairs' geometry is found once per step, and
+//!   an iteration streams `V_j ∇W_ij` instead of finding distances and
+//!   kernel gradients again (the tests check them against the passes above).
 //!
 //! `k = ρ₀ p/ρ²` is the pressure as the force uses it (m²/s²): the
 //! Monaghan (1992) pressure force is `−Σ_j m_j (p_i/ρ_i² + p_j/ρ_j²)∇W_ij
@@ -83,6 +88,7 @@ pub(crate) fn first<K: Kernel, const D: usize>(
     i: usize,
     neighbours: &[u32],
     x: &PassInputs<D>,
+    mut row: PairRowMut<D>,
 ) -> First<D> {
     let (x_i, v_i, v_own) = (x.position[i], x.velocity[i], x.volume[i]);
     let h = m.h;
@@ -95,11 +101,12 @@ pub(crate) fn first<K: Kernel, const D: usize>(
     let (mut vol, mut fluid, mut depth) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
     let (mut v, mut normal) = ([[0.0; LANES]; D], [[0.0; LANES]; D]);
     let inv_rho2 = 1.0 / (m.rest_density * m.rest_density);
-    for group in neighbours.chunks(LANES) {
+    for (number, group) in neighbours.chunks(LANES).enumerate() {
         geometry(&m.kernel, &m.domain, x_i, group, x.position, &mut d, &mut r2, &mut g);
         gather(x.volume, group, &mut vol);
         gather(x.fluid, group, &mut fluid);
         gather_vector(x.velocity, group, &mut v);
+        row.store(number * LANES, group.len(), &vol, &d, &g, m.gravity);
         for l in 0..LANES {
             rho[l] += vol[l] * m.kernel.w(r2[l].sqrt());
         }
@@ -182,7 +189,9 @@ pub(crate) fn first<K: Kernel, const D: usize>(
     }
 }
 
-/// `base_i + dt a_i` with the pressure acceleration of the field `k`.
+/// `base_i + dt a_i` with the pressure acceleration of the field `k`: the
+/// reference for [`pressure_from_table`].
+#[cfg(test)]
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn pressure<K: Kernel, const D: usize>(
@@ -227,7 +236,9 @@ pub(crate) fn pressure<K: Kernel, const D: usize>(
     Vector::from_fn(|c| base[c] + dt * reduce(&acc[c]))
 }
 
-/// `Σ_j V_j (u_i − u_j)·∇W_ij` with `u` zero for walls.
+/// `Σ_j V_j (u_i − u_j)·∇W_ij` with `u` zero for walls: the reference for
+/// [`divergence_from_table`].
+#[cfg(test)]
 #[inline(always)]
 pub(crate) fn divergence<K: Kernel, const D: usize>(
     m: &PassModel<K, D>,
@@ -280,6 +291,195 @@ pub(crate) fn density_at<K: Kernel, const D: usize>(
     x.volume[i] * m.kernel.w(0.0) + reduce(&rho)
 }
 
+/// `V_j ∇_i W_ij` and `g·(x_j − x_i)` of every pair in the fluid's lists, in
+/// single precision (their relative rounding, 6e-8, is far below any solve
+/// tolerance), stored component by component, row after row in particle
+/// order. [`first`] fills it once per step.
+#[derive(Clone, Debug)]
+pub(crate) struct PairTable<const D: usize> {
+    /// `offsets[i]..offsets[i + 1]`: particle `i`'s pairs.
+    offsets: Vec<usize>,
+    /// `V_j ∂W_ij/∂x_i` per component (1/m).
+    gradient: [Vec<f32>; D],
+    /// `g·(x_j − x_i)` (m²/s²): the hydrostatic rise to a wall neighbour.
+    rise: Vec<f32>,
+}
+
+impl<const D: usize> Default for PairTable<D> {
+    fn default() -> Self {
+        Self { offsets: Vec::new(), gradient: std::array::from_fn(|_| Vec::new()), rise: Vec::new() }
+    }
+}
+
+/// Particles per block of [`PairTable::rows_mut`].
+pub(crate) const TABLE_BLOCK: usize = 256;
+
+/// One particle's row of a [`PairTable`].
+#[derive(Clone, Copy)]
+pub(crate) struct PairRow<'a, const D: usize> {
+    gradient: [&'a [f32]; D],
+    rise: &'a [f32],
+}
+
+/// One particle's row of a [`PairTable`], to fill.
+pub(crate) struct PairRowMut<'a, const D: usize> {
+    gradient: [&'a mut [f32]; D],
+    rise: &'a mut [f32],
+}
+
+impl<const D: usize> PairRowMut<'_, D> {
+    /// Stores the `count` pairs of a group from index `at`.
+    #[inline(always)]
+    fn store(
+        &mut self,
+        at: usize,
+        count: usize,
+        volume: &[f64; LANES],
+        d: &[[f64; LANES]; D],
+        g: &[f64; LANES],
+        gravity: Vector<D>,
+    ) {
+        for (out, d) in self.gradient.iter_mut().zip(d) {
+            for (l, o) in out[at..at + count].iter_mut().enumerate() {
+                *o = (volume[l] * d[l] * g[l]) as f32;
+            }
+        }
+        for (l, o) in self.rise[at..at + count].iter_mut().enumerate() {
+            let rise: f64 = d.iter().enumerate().map(|(c, d)| -gravity[c] * d[l]).sum();
+            *o = rise as f32;
+        }
+    }
+}
+
+impl<const D: usize> PairTable<D> {
+    /// Sizes the table for `lists` (walls' rows are empty).
+    pub(crate) fn resize(&mut self, lists: &crate::neighbours::NeighbourLists) {
+        self.offsets.clear();
+        self.offsets.push(0);
+        let mut total = 0;
+        for i in 0..lists.len() {
+            total += lists.neighbours(i).len();
+            self.offsets.push(total);
+        }
+        for v in self.gradient.iter_mut().chain([&mut self.rise]) {
+            v.resize(total, 0.0);
+        }
+    }
+
+    /// Particle `i`'s row.
+    #[inline(always)]
+    pub(crate) fn row(&self, i: usize) -> PairRow<'_, D> {
+        let range = self.offsets[i]..self.offsets[i + 1];
+        PairRow { gradient: std::array::from_fn(|c| &self.gradient[c][range.clone()]), rise: &self.rise[range] }
+    }
+
+    /// The rows, in blocks of consecutive particles that can be filled in
+    /// parallel: `(first particle, rows)`.
+    pub(crate) fn rows_mut(&mut self) -> Vec<(usize, Vec<PairRowMut<'_, D>>)> {
+        let n = self.offsets.len().saturating_sub(1);
+        let offsets = &self.offsets;
+        let mut gradient: [&mut [f32]; D] = self.gradient.each_mut().map(|v| v.as_mut_slice());
+        let mut rise: &mut [f32] = &mut self.rise;
+        let mut blocks = Vec::with_capacity(n.div_ceil(TABLE_BLOCK));
+        for first in (0..n).step_by(TABLE_BLOCK) {
+            let mut rows = Vec::with_capacity(TABLE_BLOCK);
+            for i in first..(first + TABLE_BLOCK).min(n) {
+                let len = offsets[i + 1] - offsets[i];
+                let mut parts: [&mut [f32]; D] = std::array::from_fn(|_| Default::default());
+                for c in 0..D {
+                    let (head, tail) = std::mem::take(&mut gradient[c]).split_at_mut(len);
+                    parts[c] = head;
+                    gradient[c] = tail;
+                }
+                let (head, tail) = std::mem::take(&mut rise).split_at_mut(len);
+                rise = tail;
+                rows.push(PairRowMut { gradient: parts, rise: head });
+            }
+            blocks.push((first, rows));
+        }
+        blocks
+    }
+}
+
+/// Loads `count ≤ LANES` single-precision values as lanes (the rest zero).
+#[inline(always)]
+fn load(values: &[f32], at: usize, count: usize, out: &mut [f64; LANES]) {
+    if count == LANES {
+        let group: &[f32; LANES] = values[at..at + LANES].try_into().expect("a full group");
+        *out = group.map(f64::from);
+    } else {
+        *out = [0.0; LANES];
+        for l in 0..count {
+            out[l] = f64::from(values[at + l]);
+        }
+    }
+}
+
+/// [`pressure`] on the pair table: `base_i + dt a_i`; `wall_rise` is 1 where
+/// the walls' pressure rises hydrostatically (0 in the divergence solve).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn pressure_from_table<const D: usize>(
+    i: usize,
+    neighbours: &[u32],
+    row: PairRow<D>,
+    fluid: &[f64],
+    wall_rise: f64,
+    k: &[f64],
+    base: Vector<D>,
+    dt: f64,
+) -> Vector<D> {
+    let k_i = k[i];
+    let mut acc = [[0.0f64; LANES]; D];
+    let (mut c, mut rise, mut fl, mut k_j) = ([[0.0; LANES]; D], [0.0; LANES], [0.0; LANES], [0.0; LANES]);
+    for (number, group) in neighbours.chunks(LANES).enumerate() {
+        let (at, count) = (number * LANES, group.len());
+        for (comp, c) in c.iter_mut().enumerate() {
+            load(row.gradient[comp], at, count, c);
+        }
+        load(row.rise, at, count, &mut rise);
+        gather(fluid, group, &mut fl);
+        gather(k, group, &mut k_j);
+        let mut factor = [0.0; LANES];
+        for l in 0..LANES {
+            let other = fl[l] * k_j[l] + (1.0 - fl[l]) * (k_i + wall_rise * rise[l]).max(0.0);
+            factor[l] = -(k_i + other);
+        }
+        for comp in 0..D {
+            for l in 0..LANES {
+                acc[comp][l] += c[comp][l] * factor[l];
+            }
+        }
+    }
+    Vector::from_fn(|comp| base[comp] + dt * reduce(&acc[comp]))
+}
+
+/// [`divergence`] on the pair table: `Σ_j V_j (u_i − u_j)·∇W_ij`.
+#[inline(always)]
+pub(crate) fn divergence_from_table<const D: usize>(
+    i: usize,
+    neighbours: &[u32],
+    row: PairRow<D>,
+    u: &[Vector<D>],
+) -> f64 {
+    let u_i = u[i];
+    let mut div = [0.0f64; LANES];
+    let (mut c, mut u_j) = ([[0.0; LANES]; D], [[0.0; LANES]; D]);
+    for (number, group) in neighbours.chunks(LANES).enumerate() {
+        let (at, count) = (number * LANES, group.len());
+        for (comp, c) in c.iter_mut().enumerate() {
+            load(row.gradient[comp], at, count, c);
+        }
+        gather_vector(u, group, &mut u_j);
+        for comp in 0..D {
+            for l in 0..LANES {
+                div[l] += (u_i[comp] - u_j[comp][l]) * c[comp][l];
+            }
+        }
+    }
+    reduce(&div)
+}
+
 /// A per-particle pass, so that one AVX-512 entry point serves them all.
 pub(crate) trait Pass: Sync {
     /// What the pass gives per particle.
@@ -288,23 +488,19 @@ pub(crate) trait Pass: Sync {
     fn run(&self, i: usize) -> Self::Output;
 }
 
-/// [`Pass::run`] compiled for AVX-512, where the lanes vectorise.
-///
-/// # Safety
-/// The CPU must support AVX-512F, AVX-512VL and FMA.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512vl,fma")]
-unsafe fn run_avx512<P: Pass>(pass: &P, i: usize) -> P::Output {
-    pass.run(i)
+/// Fluid particle `i` of a pass, as vectorisable work.
+struct PassAt<'a, P>(&'a P, usize);
+
+impl<P: Pass> crate::simd::LaneWork for PassAt<'_, P> {
+    type Output = P::Output;
+    #[inline(always)]
+    fn run(self) -> P::Output {
+        self.0.run(self.1)
+    }
 }
 
-/// [`Pass::run`] with the best instructions of the CPU.
+/// [`Pass::run`] with the best vector instructions of the CPU.
 #[inline(always)]
 pub(crate) fn run<P: Pass>(pass: &P, i: usize) -> P::Output {
-    #[cfg(target_arch = "x86_64")]
-    if crate::simd::has_avx512() {
-        // SAFETY: the CPU supports AVX-512 and FMA (checked).
-        return unsafe { run_avx512(pass, i) };
-    }
-    pass.run(i)
+    crate::simd::vectorised(PassAt(pass, i))
 }

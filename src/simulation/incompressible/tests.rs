@@ -119,3 +119,100 @@ fn jacobi_needs_relaxation() {
         .collect();
     assert!(norm(&apply(&sim, &checkerboard)) < 1e-12 * norm(&checkerboard));
 }
+
+/// A small tank with walls and gravity, its fluid disordered a little.
+fn tank() -> Simulation<2> {
+    let text = r#"
+dimension = 2
+end_time = 1.0
+gravity = [0.0, -9.81]
+[particles]
+spacing = 0.02
+support_ratio = 2.0
+kernel = "wendland-c2"
+[domain]
+min = [-0.1, -0.1]
+max = [0.4, 0.5]
+[[fluid]]
+min = [0.0, 0.0]
+max = [0.3, 0.2]
+[[container]]
+inner_min = [0.0, 0.0]
+inner_max = [0.3, 0.3]
+[equation_of_state]
+type = "tait"
+max_speed = 1.5
+[viscosity]
+type = "artificial"
+alpha = 0.1
+[solver]
+method = "dfsph"
+"#;
+    let scene = Scene::parse(text, "tank").unwrap();
+    let mut sim = Simulation::<2>::from_scene(&scene).unwrap();
+    for (i, x) in sim.particles.position.iter_mut().enumerate() {
+        if !sim.wall[i] {
+            let s = (i as f64 * 0.618).fract() - 0.5;
+            let t = (i as f64 * 0.377).fract() - 0.5;
+            *x += Vector::new([0.003 * s, 0.003 * t]);
+        }
+    }
+    sim
+}
+
+/// The iterations' fast path (the pair table, in single precision) gives the
+/// reference passes' accelerations and divergences to within its rounding,
+/// with and without the walls' hydrostatic rise.
+#[test]
+fn table_passes_match_the_reference_passes() {
+    for mut sim in [periodic_box("dfsph"), tank()] {
+        sim.incompressible_rates().unwrap();
+        let kernel = crate::kernels::wendland::WendlandC2;
+        let n = sim.particles.len();
+        let dt = 1e-3;
+        // A pressure field with walls' own values irrelevant (they mirror).
+        let k: Vec<f64> = (0..n).map(|i| 2.0 + (i as f64 * 0.618).fract()).collect();
+        let base: Vec<Vector<2>> = (0..n).map(|i| Vector::new([(i as f64 * 0.3).sin(), 0.1])).collect();
+        for (wall_rise, gravity) in [(1.0, sim.model.gravity), (0.0, Vector::zeros())] {
+            let mut model = sim.pass_model(kernel);
+            model.gravity = gravity;
+            let s = &sim.incompressible;
+            let inputs = PassInputs {
+                position: &sim.particles.position,
+                velocity: &s.velocity,
+                volume: &s.volume,
+                fluid: &s.fluid,
+                wall_normal: &sim.wall_normal,
+                wall_depth: &sim.wall_depth,
+            };
+            let reference =
+                PressurePass { model: &model, lists: &sim.lists, inputs: &inputs, stiffness: &k, base: &base, dt };
+            let table = TablePressurePass {
+                lists: &sim.lists,
+                pairs: &s.pairs,
+                fluid: &s.fluid,
+                wall_rise,
+                stiffness: &k,
+                base: &base,
+                dt,
+            };
+            let fluid: Vec<usize> = (0..n).filter(|&i| !sim.wall[i]).collect();
+            let u: Vec<Vector<2>> = (0..n).map(|i| passes::run(&reference, i)).collect();
+            // The scale of the pressure's velocity change (inside, the terms cancel).
+            let largest = fluid.iter().map(|&i| (u[i] - base[i]).norm()).fold(0.0, f64::max);
+            assert!(largest > 0.0, "the pressure field makes forces");
+            for &i in &fluid {
+                let fast = passes::run(&table, i);
+                assert!((fast - u[i]).norm() <= 1e-6 * largest, "particle {i}: {fast:?} vs {:?}", u[i]);
+            }
+            let reference = DivergencePass(&model, &sim.lists, &inputs, &u);
+            let table = TableDivergencePass(&sim.lists, &s.pairs, &u);
+            // The divergence's scale: a speed over the spacing.
+            let scale = u.iter().map(|u| u.norm()).fold(0.0, f64::max) / sim.model.spacing;
+            for &i in &fluid {
+                let (slow, fast) = (passes::run(&reference, i), passes::run(&table, i));
+                assert!((fast - slow).abs() <= 1e-6 * scale, "particle {i}: {fast} vs {slow}");
+            }
+        }
+    }
+}
