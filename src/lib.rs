@@ -15,13 +15,20 @@
 //!   dimension (B-splines, Wendland, Müller et al. 2003); `H` is always the
 //!   compact support radius.
 //! - [`neighbours`] — fixed-radius neighbour search, exact to the last bit
-//!   against brute force, parallel.
+//!   against brute force, parallel; lists with a radius per particle
+//!   ([`neighbours::adaptive`]).
 //! - [`physics`] — density summation and the continuity equation, equations
 //!   of state, pressure, viscosity and gravity, δ-SPH, XSPH, shifting and the
-//!   wall boundary, one file per paper.
+//!   wall boundary, adaptive smoothing lengths with grad-h terms, one file
+//!   per paper.
+//! - [`exact`] — exact solutions the gas-dynamics tests compare against: the
+//!   Riemann problem of an ideal gas (Toro 2009).
 //! - [`integrate`] — leapfrog and symplectic Euler, and the adaptive step.
 //! - [`scene`] — the TOML description of a simulation, validated key by key,
 //!   and the built-in scenes.
+//! - [`gas`] — compressible SPH for astrophysical gas dynamics: adaptive
+//!   smoothing lengths with grad-h terms, the energy equation, viscosity with
+//!   switches and conductivity, kick–drift–kick leapfrog.
 //! - [`simulation`] — the weakly compressible SPH solver that moves a scene in
 //!   time, with diagnostics and checkpoints.
 //! - [`studies`] — experiments: the report's kernel-accuracy study, the dam
@@ -75,6 +82,8 @@
 #![warn(missing_docs)]
 
 pub mod domain;
+pub mod exact;
+pub mod gas;
 pub mod integrate;
 pub mod io;
 pub mod kernels;

@@ -21,6 +21,7 @@
 //! assert!((found[0].1 - 0.1).abs() < 1e-12);
 //! ```
 
+pub mod adaptive;
 mod brute;
 mod cell_search;
 mod cells;
@@ -31,6 +32,7 @@ mod lists;
 mod sort;
 mod spatial_hash;
 
+pub use adaptive::{Reach, fill_adaptive_lists};
 use brute::Brute;
 use compact_hash::CompactHash;
 use grid::Grid;

@@ -10,6 +10,7 @@
 //! - [`xsph`]: XSPH velocity smoothing;
 //! - [`lind2012`]: particle shifting;
 //! - [`adami2012`]: the wall boundary condition;
+//! - [`springel_hernquist2002`]: adaptive smoothing lengths with grad-h terms;
 //! - [`pair`]: the pair quantities the terms share.
 
 pub mod adami2012;
@@ -21,6 +22,7 @@ pub mod lind2012;
 pub mod molteni_colagrossi2009;
 pub mod pair;
 pub mod pressure;
+pub mod springel_hernquist2002;
 pub mod viscosity;
 pub mod xsph;
 

@@ -12,4 +12,5 @@ pub mod dam_break;
 pub mod hydrostatic;
 pub mod kernel_accuracy;
 pub mod poiseuille;
+pub mod shock_tube;
 pub mod taylor_green;

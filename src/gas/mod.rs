@@ -1,0 +1,521 @@
+//! Compressible SPH for astrophysical gas dynamics: an ideal gas with
+//! adaptive smoothing lengths, the energy equation, and shock-capturing
+//! dissipation with switches, as Phantom and SWIFT's SPH schemes run it
+//! (Price 2012, J. Comput. Phys. 231, 759, the formulation followed here).
+//!
+//! One step, kick–drift–kick leapfrog with a global time step:
+//! ```text
+//! [x, v, u, α and their rates at t]
+//!   ─► dt = min(cfl h_i/v_sig,i, ¼ √(h_i/|a_i|))
+//!   ─► kick ½ dt: v, u, α
+//!   ─► drift dt: x
+//!   ─► rates at x(t+dt) with v, u, α predicted to t + dt:
+//!        h_i, ρ_i, Ω_i (springel_hernquist2002) ─► P = (γ−1)ρu, c = √(γP/ρ)
+//!        ─► ∇·v, |∇×v| ─► accelerations, du/dt, dα/dt
+//!   ─► kick ½ dt: v, u, α
+//! ```
+//! The pair terms, with `F_ij(h) ` the kernel's `dW/dr` at smoothing length
+//! `h` (`∇_i W = r̂_ij F`), over neighbours within `max(H_i, H_j)`:
+//! ```text
+//! a_i     = −Σ_j m_j [P_i/(Ω_i ρ_i²) F_ij(h_i) + P_j/(Ω_j ρ_j²) F_ij(h_j)] r̂_ij − Σ_j m_j Π_ij F̄_ij r̂_ij
+//! du_i/dt =  P_i/(Ω_i ρ_i²) Σ_j m_j (v_ij·r̂_ij) F_ij(h_i) + ½ Σ_j m_j Π_ij (v_ij·r̂_ij) F̄_ij + conduction
+//! ```
+//! with `F̄ = ½(F(h_i) + F(h_j))` and Monaghan's (1992) viscosity
+//! `Π_ij = (−α_ij c̄ μ + 2α_ij μ²)/ρ̄` for approaching pairs, `μ = h̄ v_ij·r_ij/(r² +
+//! 0.01 h̄²)`, `α_ij = ½(α_i + α_j)` from the switch of
+//! [`morris_monaghan1997`], times the [`balsara1995`] limiter if chosen; the
+//! conductivity is [`price2008`]'s. Every pair term is antisymmetric, so
+//! momentum is conserved to round-off and the total energy to the
+//! integrator's accuracy (tests). Each particle sums its own neighbours in
+//! the search's fixed order: the same bits for any number of threads.
+
+pub mod balsara1995;
+pub mod morris_monaghan1997;
+pub mod price2008;
+
+use crate::domain::Domain;
+use crate::kernels::{Kernel, ScaledKernel};
+use crate::math::Vector;
+use crate::neighbours::{Method, NeighbourLists, NeighbourSearch, Reach, SearchError, fill_adaptive_lists};
+use crate::physics::springel_hernquist2002::{
+    self as grad_h, SUPPORT_PER_H, SmoothingLengthError, SmoothingLengthSettings,
+};
+use rayon::prelude::*;
+use std::fmt;
+
+/// The scheme's settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GasSettings {
+    /// The ratio of specific heats `γ > 1`.
+    pub gamma: f64,
+    /// How the smoothing lengths are found (`η`, tolerance).
+    pub smoothing: SmoothingLengthSettings,
+    /// The Courant factor on the signal speed.
+    pub cfl: f64,
+    /// The force condition's factor: `dt ≤ force √(h/|a|)`.
+    pub force: f64,
+    /// The viscosity switch's floor `α_min` (the fixed `α` without a switch).
+    pub alpha_min: f64,
+    /// The viscosity switch's ceiling `α_max`.
+    pub alpha_max: f64,
+    /// The Morris & Monaghan (1997) switch; without it `α = alpha_max` throughout.
+    pub switch: bool,
+    /// The Balsara (1995) limiter on the viscosity.
+    pub balsara: bool,
+    /// The artificial conductivity's `α_u` (0: none).
+    pub conductivity: f64,
+}
+
+impl Default for GasSettings {
+    fn default() -> Self {
+        Self {
+            gamma: 1.4,
+            smoothing: SmoothingLengthSettings::default(),
+            cfl: 0.3,
+            force: 0.25,
+            alpha_min: 0.1,
+            alpha_max: 1.0,
+            switch: true,
+            balsara: false,
+            conductivity: 1.0,
+        }
+    }
+}
+
+/// The particles of a gas: what the scheme evolves.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct GasParticles<const D: usize> {
+    /// Positions.
+    pub position: Vec<Vector<D>>,
+    /// Velocities.
+    pub velocity: Vec<Vector<D>>,
+    /// Masses.
+    pub mass: Vec<f64>,
+    /// Specific internal energies `u`.
+    pub internal_energy: Vec<f64>,
+    /// Particles held in place with their state (a boundary), still felt by the others.
+    pub fixed: Vec<bool>,
+    /// Smoothing lengths `h` (support `H = 2h`); on input, the first guesses.
+    pub smoothing_length: Vec<f64>,
+}
+
+impl<const D: usize> GasParticles<D> {
+    /// The number of particles.
+    pub fn len(&self) -> usize {
+        self.position.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.position.is_empty()
+    }
+}
+
+/// Why the gas cannot be set up or stepped.
+#[derive(Clone, Debug, PartialEq)]
+pub enum GasError {
+    /// A setting or a particle's value is out of range.
+    Invalid(String),
+    /// The smoothing lengths could not be found.
+    SmoothingLength(SmoothingLengthError),
+    /// The search refused the positions or the radius.
+    Search(SearchError),
+    /// The run became non-physical (negative energy, non-finite values).
+    Unphysical {
+        /// Simulated time.
+        time: f64,
+        /// What happened.
+        what: String,
+    },
+}
+
+impl fmt::Display for GasError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            GasError::Invalid(what) => write!(f, "{what}"),
+            GasError::SmoothingLength(e) => write!(f, "{e}"),
+            GasError::Search(e) => write!(f, "neighbour search: {e}"),
+            GasError::Unphysical { time, what } => write!(f, "at t = {time}: {what}; try a smaller cfl"),
+        }
+    }
+}
+
+impl std::error::Error for GasError {}
+
+/// A gas in a box, stepped in time.
+#[derive(Clone, Debug)]
+pub struct GasSimulation<K: Kernel, const D: usize> {
+    kernel: K,
+    domain: Domain<D>,
+    settings: GasSettings,
+    /// The particles.
+    pub particles: GasParticles<D>,
+    /// `ρ_i` (summation at `h_i`).
+    pub density: Vec<f64>,
+    /// `Ω_i`, the grad-h correction.
+    pub omega: Vec<f64>,
+    /// `P_i = (γ − 1) ρ_i u_i`.
+    pub pressure: Vec<f64>,
+    /// `c_i = √(γ P_i/ρ_i)`.
+    pub sound_speed: Vec<f64>,
+    /// The viscosity parameters `α_i`.
+    pub alpha: Vec<f64>,
+    /// `∇·v_i`.
+    pub divergence: Vec<f64>,
+    rates: Vec<Rates<D>>,
+    lists: NeighbourLists,
+    /// Simulated time.
+    pub time: f64,
+    /// Steps taken.
+    pub steps: u64,
+}
+
+/// The rates of one particle.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Rates<const D: usize> {
+    acceleration: Vector<D>,
+    energy: f64,
+    alpha: f64,
+    /// The largest signal speed over the neighbours.
+    signal: f64,
+}
+
+impl<K: Kernel, const D: usize> GasSimulation<K, D> {
+    /// A gas of `particles` in `domain`; finds the smoothing lengths,
+    /// densities and rates of the start.
+    pub fn new(
+        kernel: K,
+        domain: Domain<D>,
+        settings: GasSettings,
+        particles: GasParticles<D>,
+    ) -> Result<Self, GasError> {
+        check_settings(&settings)?;
+        let n = particles.len();
+        for (name, len) in [
+            ("velocity", particles.velocity.len()),
+            ("mass", particles.mass.len()),
+            ("internal_energy", particles.internal_energy.len()),
+            ("fixed", particles.fixed.len()),
+            ("smoothing_length", particles.smoothing_length.len()),
+        ] {
+            if len != n {
+                return Err(GasError::Invalid(format!("{len} values of {name} for {n} particles")));
+            }
+        }
+        for i in 0..n {
+            let (m, u) = (particles.mass[i], particles.internal_energy[i]);
+            let finite = m.is_finite() && u.is_finite() && particles.velocity[i].is_finite();
+            if !(finite && m > 0.0 && u >= 0.0) {
+                return Err(GasError::Invalid(format!(
+                    "particle {i}: mass {m} must be positive, internal energy {u} non-negative, all finite"
+                )));
+            }
+        }
+        let alpha = vec![settings.alpha_max; n];
+        let mut sim = Self {
+            kernel,
+            domain,
+            settings,
+            particles,
+            density: vec![0.0; n],
+            omega: vec![0.0; n],
+            pressure: vec![0.0; n],
+            sound_speed: vec![0.0; n],
+            alpha,
+            divergence: vec![0.0; n],
+            rates: vec![Rates::default(); n],
+            lists: NeighbourLists::new(),
+            time: 0.0,
+            steps: 0,
+        };
+        let velocity = sim.particles.velocity.clone();
+        let (u, alpha) = (sim.particles.internal_energy.clone(), sim.alpha.clone());
+        sim.compute_rates(&velocity, &u, &alpha)?;
+        Ok(sim)
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &GasSettings {
+        &self.settings
+    }
+
+    /// The box.
+    pub fn domain(&self) -> &Domain<D> {
+        &self.domain
+    }
+
+    /// The next time step, at most what is left to `end_time`.
+    pub fn next_dt(&self, end_time: f64) -> f64 {
+        let s = &self.settings;
+        let p = &self.particles;
+        let dt = (0..p.len())
+            .filter(|&i| !p.fixed[i])
+            .map(|i| {
+                let h = p.smoothing_length[i];
+                let r = &self.rates[i];
+                let courant = if r.signal > 0.0 { s.cfl * h / r.signal } else { f64::INFINITY };
+                let a = r.acceleration.norm();
+                let force = if a > 0.0 { s.force * (h / a).sqrt() } else { f64::INFINITY };
+                courant.min(force)
+            })
+            .fold(f64::INFINITY, f64::min);
+        let left = end_time - self.time;
+        // Land on end_time exactly, without a sliver of a last step.
+        if dt >= left {
+            left
+        } else if dt > 0.5 * left {
+            0.5 * left
+        } else {
+            dt
+        }
+    }
+
+    /// One kick–drift–kick step towards `end_time`; returns the step taken.
+    pub fn step(&mut self, end_time: f64) -> Result<f64, GasError> {
+        let dt = self.next_dt(end_time);
+        if !(dt > 0.0 && dt.is_finite()) {
+            return Err(GasError::Unphysical { time: self.time, what: format!("the time step is {dt}") });
+        }
+        let half = 0.5 * dt;
+        let (lo, hi) = (self.settings.alpha_min, self.settings.alpha_max);
+        let switch = self.settings.switch;
+        let p = &mut self.particles;
+        let rates = &self.rates;
+        let n = p.len();
+        // Kick ½ dt, drift dt, and the predicted v, u, α at t + dt.
+        let mut predicted_v = vec![Vector::zeros(); n];
+        let mut predicted_u = vec![0.0; n];
+        let mut predicted_alpha = self.alpha.clone();
+        for i in 0..n {
+            if p.fixed[i] {
+                predicted_v[i] = p.velocity[i];
+                predicted_u[i] = p.internal_energy[i];
+                continue;
+            }
+            let r = &rates[i];
+            p.velocity[i] += r.acceleration * half;
+            p.internal_energy[i] += r.energy * half;
+            p.position[i] = self.domain.wrap(p.position[i] + p.velocity[i] * dt);
+            predicted_v[i] = p.velocity[i] + r.acceleration * half;
+            predicted_u[i] = p.internal_energy[i] + r.energy * half;
+            if switch {
+                self.alpha[i] = (self.alpha[i] + r.alpha * half).clamp(lo, hi);
+                predicted_alpha[i] = (self.alpha[i] + r.alpha * half).clamp(lo, hi);
+            }
+        }
+        self.compute_rates(&predicted_v, &predicted_u, &predicted_alpha)?;
+        let p = &mut self.particles;
+        for i in (0..n).filter(|&i| !p.fixed[i]) {
+            let r = &self.rates[i];
+            p.velocity[i] += r.acceleration * half;
+            p.internal_energy[i] += r.energy * half;
+            if switch {
+                self.alpha[i] = (self.alpha[i] + r.alpha * half).clamp(lo, hi);
+            }
+            let finite = p.velocity[i].is_finite() && p.position[i].is_finite();
+            if !(finite && p.internal_energy[i] > 0.0) {
+                return Err(GasError::Unphysical {
+                    time: self.time + dt,
+                    what: format!(
+                        "particle {i} has internal energy {} and velocity {:?}",
+                        p.internal_energy[i], p.velocity[i]
+                    ),
+                });
+            }
+        }
+        self.time += dt;
+        self.steps += 1;
+        Ok(dt)
+    }
+
+    /// `(kinetic, thermal)` energy of the moving particles.
+    pub fn energies(&self) -> (f64, f64) {
+        let p = &self.particles;
+        (0..p.len()).filter(|&i| !p.fixed[i]).fold((0.0, 0.0), |(k, t), i| {
+            (k + 0.5 * p.mass[i] * p.velocity[i].norm_squared(), t + p.mass[i] * p.internal_energy[i])
+        })
+    }
+
+    /// The total momentum of the moving particles.
+    pub fn momentum(&self) -> Vector<D> {
+        let p = &self.particles;
+        (0..p.len()).filter(|&i| !p.fixed[i]).fold(Vector::zeros(), |s, i| s + p.velocity[i] * p.mass[i])
+    }
+
+    /// Smoothing lengths, densities, pressures, and the rates at the current
+    /// positions with the velocities `v`, energies `u` and viscosities `alpha`.
+    fn compute_rates(&mut self, v: &[Vector<D>], u: &[f64], alpha: &[f64]) -> Result<(), GasError> {
+        let s = self.settings;
+        let p = &mut self.particles;
+        let found = grad_h::solve(self.kernel, s.smoothing, &self.domain, &p.position, &p.mass, &p.smoothing_length)
+            .map_err(GasError::SmoothingLength)?;
+        p.smoothing_length = found.h;
+        self.density = found.density;
+        self.omega = found.omega;
+        let g = s.gamma;
+        self.pressure = self.density.iter().zip(u).map(|(rho, u)| (g - 1.0) * rho * u).collect();
+        self.sound_speed = self.pressure.iter().zip(&self.density).map(|(p, rho)| (g * p / rho).sqrt()).collect();
+        let radii: Vec<f64> = p.smoothing_length.iter().map(|h| SUPPORT_PER_H * h).collect();
+        let largest = radii.iter().copied().fold(0.0, f64::max);
+        let mut search = NeighbourSearch::new(Method::FASTEST, self.domain, largest).map_err(GasError::Search)?;
+        search.update(&p.position).map_err(GasError::Search)?;
+        fill_adaptive_lists(&search, &radii, Reach::Symmetric, &mut self.lists);
+        let kernels: Vec<ScaledKernel<K, D>> =
+            radii.iter().map(|&radius| ScaledKernel::new(self.kernel, radius)).collect();
+        let pass = Pass {
+            w: &kernels,
+            domain: &self.domain,
+            settings: &s,
+            lists: &self.lists,
+            x: &p.position,
+            v,
+            u,
+            alpha,
+            m: &p.mass,
+            h: &p.smoothing_length,
+            rho: &self.density,
+            omega: &self.omega,
+            pressure: &self.pressure,
+            sound: &self.sound_speed,
+        };
+        // ∇·v and |∇×v| first: the limiter of the viscosity needs them.
+        let gradients: Vec<(f64, f64)> = (0..p.len()).into_par_iter().map(|i| pass.velocity_gradients(i)).collect();
+        let rates: Vec<Rates<D>> = (0..p.len())
+            .into_par_iter()
+            .map(|i| if p.fixed[i] { Rates::default() } else { pass.rates(i, &gradients) })
+            .collect();
+        self.divergence = gradients.iter().map(|g| g.0).collect();
+        self.rates = rates;
+        Ok(())
+    }
+}
+
+fn check_settings(s: &GasSettings) -> Result<(), GasError> {
+    let bad =
+        |key: &str, value: f64, allowed: &str| Err(GasError::Invalid(format!("{key} = {value}; allowed {allowed}")));
+    if !(s.gamma > 1.0 && s.gamma.is_finite()) {
+        return bad("gamma", s.gamma, "> 1");
+    }
+    if !(s.cfl > 0.0 && s.cfl <= 1.0) {
+        return bad("cfl", s.cfl, "(0, 1]");
+    }
+    if !(s.force > 0.0 && s.force <= 1.0) {
+        return bad("force", s.force, "(0, 1]");
+    }
+    if !(s.alpha_min >= 0.0 && s.alpha_min <= s.alpha_max && s.alpha_max.is_finite()) {
+        return bad("alpha_min", s.alpha_min, "0 ≤ alpha_min ≤ alpha_max");
+    }
+    if !(s.conductivity >= 0.0 && s.conductivity.is_finite()) {
+        return bad("conductivity", s.conductivity, "≥ 0");
+    }
+    Ok(())
+}
+
+/// The pair loops of one evaluation.
+struct Pass<'a, K: Kernel, const D: usize> {
+    /// Each particle's kernel, at its `H = 2h`.
+    w: &'a [ScaledKernel<K, D>],
+    domain: &'a Domain<D>,
+    settings: &'a GasSettings,
+    lists: &'a NeighbourLists,
+    x: &'a [Vector<D>],
+    v: &'a [Vector<D>],
+    u: &'a [f64],
+    alpha: &'a [f64],
+    m: &'a [f64],
+    h: &'a [f64],
+    rho: &'a [f64],
+    omega: &'a [f64],
+    pressure: &'a [f64],
+    sound: &'a [f64],
+}
+
+impl<K: Kernel, const D: usize> Pass<'_, K, D> {
+    /// `(∇·v_i, |∇×v_i|)`, from the neighbours within `H_i`.
+    fn velocity_gradients(&self, i: usize) -> (f64, f64) {
+        let (mut div, mut curl) = (0.0, [0.0f64; 3]);
+        let w = &self.w[i];
+        for &j in self.lists.neighbours(i) {
+            let j = j as usize;
+            let r_ij = self.domain.separation(self.x[i], self.x[j]);
+            let r = r_ij.norm();
+            if r >= w.support_radius() || r == 0.0 {
+                continue;
+            }
+            let grad = r_ij * (w.dw_dr(r) / r);
+            let v_ij = self.v[i] - self.v[j];
+            div -= self.m[j] * v_ij.dot(grad);
+            let c = cross(v_ij, grad);
+            for k in 0..3 {
+                curl[k] -= self.m[j] * c[k];
+            }
+        }
+        let scale = 1.0 / (self.omega[i] * self.rho[i]);
+        (div * scale, (curl[0] * curl[0] + curl[1] * curl[1] + curl[2] * curl[2]).sqrt() * scale)
+    }
+
+    /// The rates of moving particle `i`.
+    fn rates(&self, i: usize, gradients: &[(f64, f64)]) -> Rates<D> {
+        let s = self.settings;
+        let (x_i, v_i, h_i, rho_i) = (self.x[i], self.v[i], self.h[i], self.rho[i]);
+        let own = self.pressure[i] / (self.omega[i] * rho_i * rho_i);
+        let limiter = |k: usize| {
+            if s.balsara { balsara1995::limiter(gradients[k].0, gradients[k].1, self.sound[k], self.h[k]) } else { 1.0 }
+        };
+        let f_i_limiter = limiter(i);
+        let (mut a, mut du, mut signal) = (Vector::<D>::zeros(), 0.0, self.sound[i]);
+        for &j in self.lists.neighbours(i) {
+            let j = j as usize;
+            let r_ij = self.domain.separation(x_i, self.x[j]);
+            let r = r_ij.norm();
+            if r == 0.0 {
+                continue;
+            }
+            let unit = r_ij / r;
+            // dW/dr is zero beyond each kernel's support.
+            let (f_i, f_j) = (self.w[i].dw_dr(r), self.w[j].dw_dr(r));
+            let v_ij = v_i - self.v[j];
+            let w = v_ij.dot(unit);
+            let m_j = self.m[j];
+            let other = self.pressure[j] / (self.omega[j] * self.rho[j] * self.rho[j]);
+            let mut radial = -m_j * (own * f_i + other * f_j);
+            du += own * m_j * w * f_i;
+            let f_mean = 0.5 * (f_i + f_j);
+            let rho_mean = 0.5 * (rho_i + self.rho[j]);
+            let c_mean = 0.5 * (self.sound[i] + self.sound[j]);
+            signal = signal.max(self.sound[i] + self.sound[j] - 3.0 * w.min(0.0));
+            if w < 0.0 {
+                let h_mean = 0.5 * (h_i + self.h[j]);
+                let mu = h_mean * v_ij.dot(r_ij) / (r * r + 0.01 * h_mean * h_mean);
+                let alpha = 0.5 * (self.alpha[i] + self.alpha[j]) * 0.5 * (f_i_limiter + limiter(j));
+                let pi = (-alpha * c_mean * mu + 2.0 * alpha * mu * mu) / rho_mean;
+                radial -= m_j * pi * f_mean;
+                du += 0.5 * m_j * pi * w * f_mean;
+            }
+            if s.conductivity > 0.0 {
+                let f_bar = 0.5 * (f_i / self.omega[i] + f_j / self.omega[j]);
+                let vsig = price2008::signal_speed(self.pressure[i], self.pressure[j], rho_mean);
+                du += m_j * price2008::energy_rate(s.conductivity, vsig, self.u[i], self.u[j], f_bar, rho_mean);
+            }
+            a += unit * radial;
+        }
+        let alpha_rate = if s.switch {
+            morris_monaghan1997::alpha_rate(self.alpha[i], s.alpha_min, s.alpha_max, gradients[i].0, h_i, self.sound[i])
+        } else {
+            0.0
+        };
+        Rates { acceleration: a, energy: du, alpha: alpha_rate, signal }
+    }
+}
+
+/// `a × b` for `D ≤ 3` (in 2D the `z` component, in 1D zero), as three components.
+fn cross<const D: usize>(a: Vector<D>, b: Vector<D>) -> [f64; 3] {
+    match D {
+        2 => [0.0, 0.0, a[0] * b[1] - a[1] * b[0]],
+        3 => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]],
+        _ => [0.0; 3],
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,42 @@
+//! Artificial conductivity of Price (2008, J. Comput. Phys. 227, 10040):
+//! a diffusion of the specific internal energy across a contact
+//! discontinuity, where the pressure is continuous but `u` jumps, so that the
+//! discrete pressure has no spurious blip ("wall heating", the contact's
+//! pressure spike). Its signal speed is `v_sig^u = √(|P_i − P_j|/ρ̄_ij)`
+//! (Price 2008, eq. 28), which vanishes where the pressure is smooth: a contact
+//! in pressure balance is smoothed only as far as its pressure is not.
+//!
+//! The pair term (Price 2012, eq. 134):
+//! `du_i/dt += Σ_j m_j α_u v_sig^u (u_i − u_j) F̄_ij / ρ̄_ij`, with
+//! `F̄_ij = ½ (F_ij(h_i)/Ω_i + F_ij(h_j)/Ω_j)` and `∇W = r̂ F`; it is
+//! antisymmetric in the pair, so it conserves the total energy.
+
+/// `v_sig^u` of a pair.
+#[inline]
+pub fn signal_speed(pressure_i: f64, pressure_j: f64, mean_density: f64) -> f64 {
+    ((pressure_i - pressure_j).abs() / mean_density).sqrt()
+}
+
+/// The pair's `du_i/dt` contribution per unit of `m_j`.
+#[inline]
+pub fn energy_rate(alpha_u: f64, signal: f64, u_i: f64, u_j: f64, mean_f: f64, mean_density: f64) -> f64 {
+    alpha_u * signal * (u_i - u_j) * mean_f / mean_density
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn heat_flows_from_hot_to_cold_only_where_pressure_jumps() {
+        // F < 0 (the kernel falls off): the hotter particle cools.
+        let f = -3.0;
+        assert!(energy_rate(1.0, signal_speed(2.0, 1.0, 1.0), 5.0, 1.0, f, 1.0) < 0.0);
+        assert!(energy_rate(1.0, signal_speed(2.0, 1.0, 1.0), 1.0, 5.0, f, 1.0) > 0.0);
+        // In pressure balance, nothing.
+        assert_eq!(energy_rate(1.0, signal_speed(1.0, 1.0, 1.0), 5.0, 1.0, f, 1.0), 0.0);
+        // Antisymmetric: what one gains, the other loses (equal masses).
+        let s = signal_speed(3.0, 1.0, 2.0);
+        assert_eq!(energy_rate(1.0, s, 4.0, 1.0, f, 2.0), -energy_rate(1.0, s, 1.0, 4.0, f, 2.0));
+    }
+}

@@ -1,0 +1,129 @@
+use super::*;
+use crate::kernels::bspline::Cubic;
+use crate::studies::shock_tube;
+
+fn sod(left: usize) -> GasSimulation<Cubic, 1> {
+    let settings = GasSettings::default();
+    let (domain, particles) = shock_tube::particles(Cubic, left, settings.gamma, settings.smoothing.hfact);
+    GasSimulation::new(Cubic, domain, settings, particles).unwrap()
+}
+
+fn run(sim: &mut GasSimulation<Cubic, 1>, end: f64) {
+    while sim.time < end {
+        sim.step(end).unwrap();
+    }
+}
+
+fn total_energy<K: Kernel, const D: usize>(sim: &GasSimulation<K, D>) -> f64 {
+    let (k, t) = sim.energies();
+    k + t
+}
+
+/// Sod's tube at a small size: the errors against the exact solution, the
+/// plateau pressure, and the total energy.
+#[test]
+fn sod_shock_tube_against_the_exact_solution() {
+    let mut sim = sod(160);
+    let e0 = total_energy(&sim);
+    run(&mut sim, 0.15);
+    assert_eq!(sim.time, 0.15, "the run ends on the end time exactly");
+    let exact = shock_tube::exact(1.4);
+    let [rho, v, p, _u] = shock_tube::errors(&sim, &exact, 0.45);
+    eprintln!("Sod, 160 | 20: L1 ρ {rho:.3e}, v {v:.3e}, p {p:.3e}; {} steps", sim.steps);
+    // A quarter of the full resolution: 7.6e-3, 1.4e-2, 8.3e-3 when written.
+    assert!(rho < 9e-3 && v < 1.7e-2 && p < 1e-2, "L1 errors ρ {rho}, v {v}, p {p}");
+    let plateau = shock_tube::plateau_pressure(&sim, &exact, 0.02);
+    assert!((plateau / exact.star.pressure - 1.0).abs() < 0.02, "plateau pressure {plateau}");
+    let drift = (total_energy(&sim) - e0).abs() / e0;
+    assert!(drift < 2e-3, "total energy changed by {drift:.2e}");
+}
+
+/// The errors fall at least linearly with resolution.
+#[test]
+fn sod_errors_fall_with_resolution() {
+    let exact = shock_tube::exact(1.4);
+    let errors: Vec<[f64; 4]> = [160, 320, 640]
+        .iter()
+        .map(|&n| {
+            let mut sim = sod(n);
+            run(&mut sim, 0.15);
+            shock_tube::errors(&sim, &exact, 0.45)
+        })
+        .collect();
+    for (k, (coarse, fine)) in errors[0].iter().zip(&errors[2]).take(3).enumerate() {
+        let order = (coarse / fine).log2() / 2.0;
+        eprintln!(
+            "quantity {k}: errors {:.3e} {:.3e} {:.3e}, order {order:.2}",
+            errors[0][k], errors[1][k], errors[2][k]
+        );
+        assert!(order > 0.85, "quantity {k}: order {order}");
+    }
+}
+
+/// In a periodic box every pair term cancels: momentum is conserved to
+/// round-off and the total energy to the integrator's accuracy.
+#[test]
+fn momentum_to_round_off_and_energy_in_a_periodic_box() {
+    let domain = Domain::<2>::periodic_cube(1.0).unwrap();
+    let n = 20;
+    let mut p = GasParticles::<2>::default();
+    for a in 0..n {
+        for b in 0..n {
+            let (s, t) = ((a * n + b) as f64 * 0.618_034, (a * n + b) as f64 * 0.754_877);
+            let x = Vector::new([(a as f64 + 0.5 + 0.2 * (s.fract() - 0.5)) / n as f64, (b as f64 + 0.5) / n as f64]);
+            p.position.push(domain.wrap(x));
+            p.velocity.push(Vector::new([0.3 * (t.fract() - 0.5), 0.2 * (2.0 * std::f64::consts::PI * x[0]).sin()]));
+            p.mass.push(1.0 / (n * n) as f64);
+            p.internal_energy.push(1.0 + 0.5 * (s * 3.0).fract());
+            p.fixed.push(false);
+            p.smoothing_length.push(1.2 / n as f64);
+        }
+    }
+    let settings = GasSettings { gamma: 5.0 / 3.0, balsara: true, ..Default::default() };
+    let mut sim = GasSimulation::new(Cubic, domain, settings, p).unwrap();
+    let (m0, e0) = (sim.momentum(), total_energy(&sim));
+    run_to(&mut sim, 0.05);
+    let m = sim.momentum();
+    let scale: f64 = sim.particles.mass.iter().zip(&sim.particles.velocity).map(|(m, v)| m * v.norm()).sum();
+    assert!((m - m0).norm() < 1e-13 * scale, "momentum changed by {:?}", m - m0);
+    let drift = (total_energy(&sim) - e0).abs() / e0;
+    eprintln!("periodic box: energy drift {drift:.2e} in {} steps", sim.steps);
+    assert!(drift < 1e-4, "total energy changed by {drift:.2e} in {} steps", sim.steps);
+}
+
+fn run_to<const D: usize>(sim: &mut GasSimulation<Cubic, D>, end: f64) {
+    while sim.time < end {
+        sim.step(end).unwrap();
+    }
+}
+
+/// One and two threads give the same bits.
+#[test]
+fn same_bits_for_any_thread_count() {
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let mut sim = sod(80);
+            run(&mut sim, 0.05);
+            (sim.particles.position.clone(), sim.particles.internal_energy.clone(), sim.alpha.clone())
+        })
+    };
+    assert_eq!(run(1), run(2));
+}
+
+#[test]
+fn bad_settings_and_particles_are_refused() {
+    let (domain, particles) = shock_tube::particles(Cubic, 16, 1.4, 1.2);
+    for settings in [
+        GasSettings { gamma: 1.0, ..Default::default() },
+        GasSettings { cfl: 0.0, ..Default::default() },
+        GasSettings { alpha_min: 2.0, ..Default::default() },
+    ] {
+        let e = GasSimulation::new(Cubic, domain, settings, particles.clone()).unwrap_err();
+        assert!(matches!(e, GasError::Invalid(_)), "{e}");
+    }
+    let mut bad = particles.clone();
+    bad.mass[3] = -1.0;
+    let e = GasSimulation::new(Cubic, domain, GasSettings::default(), bad).unwrap_err();
+    assert!(e.to_string().contains("particle 3"), "{e}");
+}

@@ -1,0 +1,349 @@
+//! Adaptive smoothing lengths with grad-h terms (Springel & Hernquist 2002,
+//! MNRAS 333, 649; Price 2012, J. Comput. Phys. 231, 759).
+//!
+//! Each particle's smoothing length `h_i` and density `ρ_i` are found
+//! together, so that its kernel always holds about the same mass:
+//! ```text
+//! ρ_i = Σ_j m_j W(r_ij, h_i)   (the particle itself included)
+//! ρ_i h_i^D = m_i η^D          (η = hfact)
+//! ```
+//! **Convention.** `h` is the smoothing length of the astrophysical codes and
+//! the support radius of the project's kernels is `H = 2h` for every kernel
+//! (the cubic spline's support is then `2h`, as in Phantom and GADGET); `η =
+//! 1.2` gives the cubic spline about 58 neighbours in 3D, 18 in 2D, 5 in 1D.
+//!
+//! Each `h_i` solves `f(h) = ρ(h) − m_i (η/h)^D = 0` by Newton–Raphson, with
+//! bisection wherever a Newton step leaves the bracket in which `f` changes
+//! sign, to a relative change `tolerance`. The candidates come from a
+//! fixed-radius search at `2.4 max_i h_i`; a particle whose root lies beyond
+//! it gets a wider search in another round. The grad-h term
+//! `Ω_i = 1 + h_i/(D ρ_i) Σ_j m_j ∂W_ij/∂h_i` (Price 2012, eq. 99) makes the
+//! forces exact derivatives of the Lagrangian with variable `h`.
+
+use crate::domain::Domain;
+use crate::kernels::{Kernel, ScaledKernel};
+use crate::math::Vector;
+use crate::neighbours::{Method, NeighbourSearch, SearchError};
+use rayon::prelude::*;
+use std::fmt;
+
+/// The support radius `H` of smoothing length `h`.
+pub const SUPPORT_PER_H: f64 = 2.0;
+
+/// How the smoothing lengths are found.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SmoothingLengthSettings {
+    /// `η`: `h_i = η (m_i/ρ_i)^(1/D)`.
+    pub hfact: f64,
+    /// The relative change of `h` at which an iteration stops.
+    pub tolerance: f64,
+    /// Newton or bisection steps per particle and round, at most.
+    pub max_iterations: u32,
+}
+
+impl Default for SmoothingLengthSettings {
+    fn default() -> Self {
+        Self { hfact: 1.2, tolerance: 1e-6, max_iterations: 60 }
+    }
+}
+
+/// What the solve found, per particle.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SmoothingLengths {
+    /// `h_i`.
+    pub h: Vec<f64>,
+    /// `ρ_i` at `h_i`.
+    pub density: Vec<f64>,
+    /// `Ω_i`.
+    pub omega: Vec<f64>,
+    /// Searches run (rounds of the solve).
+    pub rounds: u32,
+    /// Newton and bisection steps over all particles.
+    pub iterations: u64,
+}
+
+/// Why the smoothing lengths could not be found.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SmoothingLengthError {
+    /// The search refused the radius or the positions.
+    Search(SearchError),
+    /// A setting is out of range.
+    Settings(String),
+    /// Particles did not converge (the first named).
+    NotConverged {
+        /// The first such particle.
+        particle: usize,
+        /// Its last `h`.
+        h: f64,
+    },
+}
+
+impl fmt::Display for SmoothingLengthError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Search(e) => write!(f, "smoothing lengths: {e}"),
+            Self::Settings(what) => write!(f, "smoothing lengths: {what}"),
+            Self::NotConverged { particle, h } => {
+                write!(f, "the smoothing length of particle {particle} did not converge (last h = {h})")
+            }
+        }
+    }
+}
+
+impl std::error::Error for SmoothingLengthError {}
+
+/// The search reaches this far beyond the largest current `2h`.
+const REACH: f64 = 1.2;
+
+/// Rounds of searching, at most (each widens the search by [`REACH`] or more).
+const MAX_ROUNDS: u32 = 40;
+
+/// Finds `h_i`, `ρ_i` and `Ω_i` for every particle, starting from the guesses
+/// `h` (positive, e.g. the last step's).
+pub fn solve<K: Kernel, const D: usize>(
+    kernel: K,
+    settings: SmoothingLengthSettings,
+    domain: &Domain<D>,
+    positions: &[Vector<D>],
+    mass: &[f64],
+    h: &[f64],
+) -> Result<SmoothingLengths, SmoothingLengthError> {
+    let s = settings;
+    if !(s.hfact > 0.0 && s.hfact.is_finite()) {
+        return Err(SmoothingLengthError::Settings(format!("hfact = {}; it must be positive", s.hfact)));
+    }
+    if !(s.tolerance > 0.0 && s.tolerance < 0.1) {
+        return Err(SmoothingLengthError::Settings(format!("tolerance = {}; allowed (0, 0.1)", s.tolerance)));
+    }
+    assert_eq!(positions.len(), mass.len(), "one mass per particle");
+    assert_eq!(positions.len(), h.len(), "one guess per particle");
+    let n = positions.len();
+    let mut out = SmoothingLengths { h: h.to_vec(), density: vec![0.0; n], omega: vec![0.0; n], ..Default::default() };
+    if let Some(i) = (0..n).find(|&i| !(h[i] > 0.0 && h[i].is_finite())) {
+        return Err(SmoothingLengthError::Settings(format!("the guess h = {} of particle {i} must be positive", h[i])));
+    }
+    let mut pending: Vec<usize> = (0..n).collect();
+    while !pending.is_empty() {
+        out.rounds += 1;
+        let largest = pending.iter().map(|&i| out.h[i]).fold(0.0, f64::max);
+        let radius = SUPPORT_PER_H * largest * REACH;
+        let mut search =
+            NeighbourSearch::new(Method::FASTEST, *domain, radius).map_err(SmoothingLengthError::Search)?;
+        search.update(positions).map_err(SmoothingLengthError::Search)?;
+        let results: Vec<(usize, Outcome)> = pending
+            .par_iter()
+            .map(|&i| {
+                let mut candidates = Vec::new();
+                search.for_each_neighbour(i, |j, _, r| candidates.push((r, mass[j])));
+                (i, solve_one::<K, D>(kernel, s, mass[i], out.h[i], radius / SUPPORT_PER_H, &candidates))
+            })
+            .collect();
+        pending.clear();
+        for (i, outcome) in results {
+            out.iterations += outcome.iterations as u64;
+            out.h[i] = outcome.h;
+            match outcome.result {
+                Some((rho, omega)) => {
+                    out.density[i] = rho;
+                    out.omega[i] = omega;
+                }
+                None if out.rounds < MAX_ROUNDS => pending.push(i),
+                None => return Err(SmoothingLengthError::NotConverged { particle: i, h: outcome.h }),
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The particle mass for which a uniform lattice of spacing `dx` has the
+/// summation density `rho` once its smoothing lengths solve the grad-h
+/// relation: `ρ dx^D / S`, with `S` the lattice sum of the kernel at the
+/// smoothing length the relation then gives, `η_eff dx` with
+/// `η_eff = η S(η_eff)^(−1/D)` (a fixed point). With `m = ρ dx^D` instead, the
+/// lattice's density comes out `S` times too high (1.0018 for the cubic
+/// spline at `η = 1.2` in 1D), an error that does not fall with resolution.
+pub fn lattice_mass<K: Kernel, const D: usize>(kernel: K, rho: f64, dx: f64, hfact: f64) -> f64 {
+    let mut eta = hfact;
+    let mut sum = 1.0;
+    for _ in 0..50 {
+        sum = crate::kernels::lattice_sum::<D>(kernel, SUPPORT_PER_H * eta);
+        eta = hfact * sum.powf(-1.0 / D as f64);
+    }
+    rho * dx.powi(D as i32) / sum
+}
+
+/// One particle's solve over its candidates.
+struct Outcome {
+    /// The last `h` (the root, or where the search must widen to).
+    h: f64,
+    /// `(ρ, Ω)` at the root, or `None` for another round.
+    result: Option<(f64, f64)>,
+    iterations: u32,
+}
+
+/// `(ρ(h), ∂ρ/∂h)` over the candidates `(r, m)` and the particle itself.
+fn density_and_derivative<K: Kernel, const D: usize>(
+    kernel: K,
+    m_i: f64,
+    h: f64,
+    candidates: &[(f64, f64)],
+) -> (f64, f64) {
+    let w = ScaledKernel::<K, D>::new(kernel, SUPPORT_PER_H * h);
+    let d = D as f64;
+    // ∂W/∂h = −(D W + r dW/dr)/h for W(r, H = 2h).
+    let mut rho = m_i * w.w(0.0);
+    let mut drho = -m_i * d * w.w(0.0) / h;
+    for &(r, m) in candidates {
+        if r < SUPPORT_PER_H * h {
+            let value = w.w(r);
+            rho += m * value;
+            drho -= m * (d * value + r * w.dw_dr(r)) / h;
+        }
+    }
+    (rho, drho)
+}
+
+fn solve_one<K: Kernel, const D: usize>(
+    kernel: K,
+    s: SmoothingLengthSettings,
+    m_i: f64,
+    guess: f64,
+    reach: f64,
+    candidates: &[(f64, f64)],
+) -> Outcome {
+    let d = D as f64;
+    let target = |h: f64| m_i * (s.hfact / h).powi(D as i32);
+    let f = |h: f64| {
+        let (rho, drho) = density_and_derivative::<K, D>(kernel, m_i, h, candidates);
+        (rho - target(h), drho + d * target(h) / h, rho, drho)
+    };
+    // f < 0 below the root, f > 0 above it.
+    let (mut lo, mut hi) = (0.0, reach);
+    let (value_at_reach, ..) = f(reach);
+    if value_at_reach < 0.0 {
+        // Too few neighbours even at the search's edge: widen the search.
+        return Outcome { h: reach * REACH, result: None, iterations: 1 };
+    }
+    let mut h = guess.min(reach);
+    let mut iterations = 0;
+    while iterations < s.max_iterations {
+        iterations += 1;
+        let (value, slope, rho, drho) = f(h);
+        if value < 0.0 {
+            lo = h;
+        } else {
+            hi = h;
+        }
+        let newton = h - value / slope;
+        let next = if slope > 0.0 && newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
+        if (next - h).abs() <= s.tolerance * h {
+            // Converged: ρ, Ω at the final h.
+            let (_, _, rho, drho) = if next == h { (value, slope, rho, drho) } else { f(next) };
+            let omega = 1.0 + next / (d * rho) * drho;
+            return Outcome { h: next, result: Some((rho, omega)), iterations };
+        }
+        h = next;
+    }
+    Outcome { h, result: None, iterations }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernels::bspline::Cubic;
+    use crate::setup::BoxSetup;
+
+    /// `h`, `ρ` and `Ω` against sums over every particle at the solved `h`.
+    fn check_against_brute_force<const D: usize>(
+        domain: &Domain<D>,
+        x: &[Vector<D>],
+        m: &[f64],
+        found: &SmoothingLengths,
+        hfact: f64,
+    ) {
+        for i in 0..x.len() {
+            let h = found.h[i];
+            let w = ScaledKernel::<Cubic, D>::new(Cubic, 2.0 * h);
+            let rho: f64 = (0..x.len()).map(|j| m[j] * w.w(domain.separation(x[i], x[j]).norm())).sum();
+            assert!((found.density[i] - rho).abs() < 1e-12 * rho, "particle {i}: ρ {} vs {rho}", found.density[i]);
+            // The mass in the kernel: ρ h^D = m η^D, to the tolerance.
+            let relation = rho * h.powi(D as i32) / (m[i] * hfact.powi(D as i32));
+            assert!((relation - 1.0).abs() < 1e-5, "particle {i}: ρ h^D / m η^D = {relation}");
+            // Ω by a central difference of ρ(h).
+            let at = |h: f64| -> f64 {
+                let w = ScaledKernel::<Cubic, D>::new(Cubic, 2.0 * h);
+                (0..x.len()).map(|j| m[j] * w.w(domain.separation(x[i], x[j]).norm())).sum()
+            };
+            let e = 1e-6 * h;
+            let omega = 1.0 + h / (D as f64 * rho) * (at(h + e) - at(h - e)) / (2.0 * e);
+            assert!((found.omega[i] - omega).abs() < 1e-5, "particle {i}: Ω {} vs {omega}", found.omega[i]);
+        }
+    }
+
+    #[test]
+    fn a_lattice_gets_eta_times_the_spacing() {
+        let (domain, p) = BoxSetup::new(16, 1.0).build::<2>().unwrap();
+        let guess = vec![0.2; p.len()];
+        let found = solve(Cubic, SmoothingLengthSettings::default(), &domain, &p.position, &p.mass, &guess).unwrap();
+        let dx = 1.0 / 16.0;
+        for i in 0..p.len() {
+            // ρ(h) is the lattice's summation density, within a few per cent of 1.
+            assert!((found.h[i] / (1.2 * dx) - 1.0).abs() < 0.03, "h = {}", found.h[i]);
+            assert!((found.h[i] / found.h[0] - 1.0).abs() < 1e-9, "a periodic lattice is uniform");
+        }
+        check_against_brute_force(&domain, &p.position, &p.mass, &found, 1.2);
+    }
+
+    #[test]
+    fn a_density_jump_of_eight_in_1d() {
+        // Sod's set-up: equal masses, spacing 1/640 on the left, 8× wider on the right.
+        let domain = Domain::<1>::periodic_cube(1.0).unwrap();
+        let mut x = Vec::new();
+        for k in 0..320 {
+            x.push(Vector::new([(k as f64 + 0.5) / 640.0]));
+        }
+        for k in 0..40 {
+            x.push(Vector::new([0.5 + (k as f64 + 0.5) / 80.0]));
+        }
+        let m = vec![1.0 / 640.0; x.len()];
+        // A poor guess: the same h everywhere.
+        let guess = vec![0.004; x.len()];
+        let found = solve(Cubic, SmoothingLengthSettings::default(), &domain, &x, &m, &guess).unwrap();
+        assert!(found.rounds > 1, "the right side needs a wider search");
+        // Far from the jumps: h = η dx and ρ = m/dx, to the lattice sum's error in 1D (0.2%).
+        let (left, right) = (found.h[160], found.h[340]);
+        assert!((left / (1.2 / 640.0) - 1.0).abs() < 5e-3, "left h {left}");
+        assert!((right / (1.2 / 80.0) - 1.0).abs() < 5e-3, "right h {right}");
+        assert!((found.density[160] - 1.0).abs() < 5e-3 && (found.density[340] / 0.125 - 1.0).abs() < 5e-3);
+        check_against_brute_force(&domain, &x, &m, &found, 1.2);
+    }
+
+    #[test]
+    fn the_lattice_mass_gives_the_lattice_its_density() {
+        let domain = Domain::<1>::periodic_cube(1.0).unwrap();
+        let dx = 1.0 / 200.0;
+        let x: Vec<Vector<1>> = (0..200).map(|k| Vector::new([(k as f64 + 0.5) * dx])).collect();
+        let m = lattice_mass::<_, 1>(Cubic, 2.0, dx, 1.2);
+        assert!((m / (2.0 * dx) - 1.0 / 1.0018).abs() < 1e-4, "mass {m}");
+        let found =
+            solve(Cubic, SmoothingLengthSettings::default(), &domain, &x, &vec![m; 200], &vec![0.01; 200]).unwrap();
+        assert!((found.density[7] / 2.0 - 1.0).abs() < 1e-9, "density {}", found.density[7]);
+    }
+
+    #[test]
+    fn bad_settings_are_refused() {
+        let (domain, p) = BoxSetup::new(4, 1.0).build::<2>().unwrap();
+        let guess = vec![0.2; p.len()];
+        let bad = SmoothingLengthSettings { hfact: -1.0, ..Default::default() };
+        assert!(matches!(
+            solve(Cubic, bad, &domain, &p.position, &p.mass, &guess),
+            Err(SmoothingLengthError::Settings(_))
+        ));
+        let zero = vec![0.0; p.len()];
+        let good = SmoothingLengthSettings::default();
+        assert!(matches!(
+            solve(Cubic, good, &domain, &p.position, &p.mass, &zero),
+            Err(SmoothingLengthError::Settings(_))
+        ));
+    }
+}
