@@ -127,3 +127,53 @@ fn bad_settings_and_particles_are_refused() {
     let e = GasSimulation::new(Cubic, domain, GasSettings::default(), bad).unwrap_err();
     assert!(e.to_string().contains("particle 3"), "{e}");
 }
+
+/// Noh's (1987) implosion in 2D: cold gas falling on the centre at unit
+/// speed, `γ = 5/3`; the shock leaves `ρ = 16` behind it, moving out at 1/3.
+fn noh(n: usize) -> GasSimulation<Cubic, 2> {
+    let settings = GasSettings { gamma: 5.0 / 3.0, ..Default::default() };
+    let dx = 2.0 / n as f64;
+    let mass = crate::physics::springel_hernquist2002::lattice_mass::<_, 2>(Cubic, 1.0, dx, settings.smoothing.hfact);
+    let mut p = GasParticles::<2>::default();
+    for a in 0..n {
+        for b in 0..n {
+            let x = Vector::new([-1.0 + (a as f64 + 0.5) * dx, -1.0 + (b as f64 + 0.5) * dx]);
+            p.position.push(x);
+            p.velocity.push(x * (-1.0 / x.norm()));
+            p.mass.push(mass);
+            // p = 1e-12 ρ.
+            p.internal_energy.push(1e-12 / (settings.gamma - 1.0));
+            p.fixed.push(false);
+            p.smoothing_length.push(settings.smoothing.hfact * dx);
+        }
+    }
+    let domain = Domain::new(Vector::new([-1.5, -1.5]), Vector::new([1.5, 1.5]), [false, false]).unwrap();
+    GasSimulation::new(Cubic, domain, settings, p).unwrap()
+}
+
+/// The mean density and the number of the particles with `r0 ≤ |x| < r1`.
+fn density_between<const D: usize>(sim: &GasSimulation<Cubic, D>, r0: f64, r1: f64) -> (f64, usize) {
+    let inside: Vec<f64> = (0..sim.particles.len())
+        .filter(|&i| (r0..r1).contains(&sim.particles.position[i].norm()))
+        .map(|i| sim.density[i])
+        .collect();
+    (inside.iter().sum::<f64>() / inside.len().max(1) as f64, inside.len())
+}
+
+/// Noh at a small size (50², the full size is 100²): the run completes; behind
+/// the shock (at r = 0.2) the density is 16, away from the centre, where
+/// "wall heating" lowers it at this resolution (11.9 within r < 0.1; 14.4 at
+/// 100²); ahead of it the infalling gas is compressed to `1 + t/r`.
+#[test]
+fn noh_implosion_completes_with_the_post_shock_density() {
+    let mut sim = noh(50);
+    run_to(&mut sim, 0.6);
+    let (shocked, count) = density_between(&sim, 0.08, 0.17);
+    eprintln!("Noh 2D, 50²: ρ(0.08 ≤ r < 0.17) = {shocked:.2} over {count} particles, {} steps", sim.steps);
+    assert!(count > 100 && (shocked / 16.0 - 1.0).abs() < 0.15, "post-shock density {shocked}");
+    for r in [0.3, 0.4, 0.5] {
+        let (rho, _) = density_between(&sim, r - 0.02, r + 0.02);
+        let exact = 1.0 + 0.6 / r;
+        assert!((rho / exact - 1.0).abs() < 0.1, "pre-shock density {rho} at r = {r}, exact {exact}");
+    }
+}
