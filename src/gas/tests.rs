@@ -177,3 +177,66 @@ fn noh_implosion_completes_with_the_post_shock_density() {
         assert!((rho / exact - 1.0).abs() < 0.1, "pre-shock density {rho} at r = {r}, exact {exact}");
     }
 }
+
+/// The Sedov–Taylor blast in 2D on a square lattice of spacing `dx` filling
+/// `[−0.51, 0.52]²` (the box), `E = 1` deposited with the cubic kernel
+/// of support `3 dx` around the centre, `γ = 5/3`, `ρ₀ = 1`, a cold gas around.
+fn sedov_2d(dx: f64) -> GasSimulation<Cubic, 2> {
+    let settings = GasSettings { gamma: 5.0 / 3.0, ..Default::default() };
+    let mass = crate::physics::springel_hernquist2002::lattice_mass::<_, 2>(Cubic, 1.0, dx, settings.smoothing.hfact);
+    let side = ((0.52 + 0.51) / dx).floor() as usize;
+    let mut p = GasParticles::<2>::default();
+    let deposit = ScaledKernel::<_, 2>::new(Cubic, 3.0 * dx);
+    let mut weights = Vec::new();
+    for a in 0..side {
+        for b in 0..side {
+            let x = Vector::new([-0.51 + (a as f64 + 0.5) * dx, -0.51 + (b as f64 + 0.5) * dx]);
+            weights.push(deposit.w(x.norm()));
+            p.position.push(x);
+            p.velocity.push(Vector::zeros());
+            p.mass.push(mass);
+            p.fixed.push(false);
+            p.smoothing_length.push(settings.smoothing.hfact * dx);
+        }
+    }
+    let total: f64 = weights.iter().sum::<f64>() * mass;
+    // A cold background: p₀ = 1e-6 ρ₀ (negligible against the blast).
+    p.internal_energy = weights.iter().map(|w| 1e-6 / (settings.gamma - 1.0) + w / total).collect();
+    // Free boundaries: the blast does not reach them.
+    let domain = Domain::new(Vector::new([-0.7, -0.7]), Vector::new([0.7, 0.7]), [false, false]).unwrap();
+    GasSimulation::new(Cubic, domain, settings, p).unwrap()
+}
+
+/// The shock's radius: the densest ring (bins of width `dr`). The smoothed
+/// front reaches about `2h` beyond it; the exact density peaks at the shock.
+fn shock_radius<const D: usize>(sim: &GasSimulation<Cubic, D>, dr: f64) -> f64 {
+    let bins = (0.5 / dr) as usize;
+    let mut sums = vec![(0.0, 0usize); bins];
+    for i in 0..sim.particles.len() {
+        let k = (sim.particles.position[i].norm() / dr) as usize;
+        if k < bins {
+            sums[k].0 += sim.density[i];
+            sums[k].1 += 1;
+        }
+    }
+    let mean = |k: usize| sums[k].0 / sums[k].1.max(1) as f64;
+    let peak = (0..bins).max_by(|&a, &b| mean(a).total_cmp(&mean(b))).unwrap();
+    (peak as f64 + 0.5) * dr
+}
+
+/// Sedov–Taylor in 2D at a small size (spacing 0.02; the is 0.01):
+/// the shock at the exact radius (2.7% inside it when written, 0.7% at the
+/// full size) and the total energy conserved.
+#[test]
+fn sedov_blast_2d_against_the_similarity_solution() {
+    let dx = 0.02;
+    let mut sim = sedov_2d(dx);
+    let e0 = total_energy(&sim);
+    run_to(&mut sim, 0.1);
+    let exact = crate::exact::SedovTaylor::new(2, 5.0 / 3.0).unwrap().shock_radius(e0, 1.0, 0.1);
+    let radius = shock_radius(&sim, 0.5 * dx);
+    let drift = (total_energy(&sim) - e0).abs() / e0;
+    eprintln!("Sedov 2D, dx = {dx}: shock {radius:.4} against {exact:.4}; energy {drift:.2e}; {} steps", sim.steps);
+    assert!((radius / exact - 1.0).abs() < 0.04, "shock at {radius}, exact {exact}");
+    assert!(drift < 2e-3, "energy changed by {drift:.2e}");
+}
