@@ -28,6 +28,19 @@ method = "{method}"
     Simulation::<2>::from_scene(&scene).unwrap()
 }
 
+/// The passes' inputs at the simulation's state.
+fn inputs<const D: usize>(sim: &Simulation<D>) -> PassInputs<'_, D> {
+    let s = &sim.incompressible;
+    PassInputs {
+        position: &sim.particles.position,
+        velocity: &s.velocity,
+        volume: &s.volume,
+        fluid: &s.fluid,
+        wall_normal: &sim.wall_normal,
+        wall_depth: &sim.wall_depth,
+    }
+}
+
 /// The diagonal `S_i` is minus the derivative of the predicted density in
 /// `k_i`, over `dt²`: checked by a finite difference of the passes.
 #[test]
@@ -46,14 +59,7 @@ fn diagonal_is_the_derivative_of_the_predicted_density() {
     let dt = 1e-3;
     let predicted = |sim: &Simulation<2>, k: &[f64]| -> Vec<f64> {
         let s = &sim.incompressible;
-        let inputs = PassInputs {
-            position: &sim.particles.position,
-            velocity: &s.velocity,
-            volume: &s.volume,
-            fluid: &s.fluid,
-            wall_normal: &sim.wall_normal,
-            wall_depth: &sim.wall_depth,
-        };
+        let inputs = inputs(sim);
         let base = vec![Vector::zeros(); n];
         let pressure =
             PressurePass { model: &model, lists: &sim.lists, inputs: &inputs, stiffness: k, base: &base, dt };
@@ -87,14 +93,7 @@ fn jacobi_needs_relaxation() {
     // S⁻¹A k: the compression k makes, per unit of the diagonal.
     let apply = |sim: &Simulation<2>, k: &[f64]| -> Vec<f64> {
         let s = &sim.incompressible;
-        let inputs = PassInputs {
-            position: &sim.particles.position,
-            velocity: &s.velocity,
-            volume: &s.volume,
-            fluid: &s.fluid,
-            wall_normal: &sim.wall_normal,
-            wall_depth: &sim.wall_depth,
-        };
+        let inputs = inputs(sim);
         let base = vec![Vector::zeros(); n];
         let pressure =
             PressurePass { model: &model, lists: &sim.lists, inputs: &inputs, stiffness: k, base: &base, dt };
@@ -177,14 +176,7 @@ fn table_passes_match_the_reference_passes() {
             let mut model = sim.pass_model(kernel);
             model.gravity = gravity;
             let s = &sim.incompressible;
-            let inputs = PassInputs {
-                position: &sim.particles.position,
-                velocity: &s.velocity,
-                volume: &s.volume,
-                fluid: &s.fluid,
-                wall_normal: &sim.wall_normal,
-                wall_depth: &sim.wall_depth,
-            };
+            let inputs = inputs(&sim);
             let reference =
                 PressurePass { model: &model, lists: &sim.lists, inputs: &inputs, stiffness: &k, base: &base, dt };
             let table = TablePressurePass {
