@@ -81,8 +81,11 @@
 //! `sph run` does the same with frames, diagnostics and checkpoints.
 #![warn(missing_docs)]
 
+pub mod comm;
+pub mod decomposition;
 pub mod domain;
 pub mod exact;
+pub mod fields;
 pub mod gas;
 pub mod integrate;
 pub mod io;

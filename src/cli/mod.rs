@@ -1,6 +1,7 @@
 //! Command-line parsing and the subcommands.
 
 mod bench;
+mod decompose;
 mod density;
 mod figures;
 mod gas_run;
@@ -30,6 +31,8 @@ enum Command {
     Scenes,
     /// Kernel-summation densities over a sweep of support radii (the report's study).
     Density(density::Args),
+    /// The decomposition of a scene for P ranks, without MPI: owned and ghost particles, bytes and neighbours per rank.
+    Decompose(decompose::Args),
     /// Benchmarks: `sph bench neighbours`, `sph bench density`, `sph bench step`, `sph bench run`.
     #[command(subcommand)]
     Bench(bench::Bench),
@@ -58,6 +61,7 @@ fn dispatch(command: Command) -> anyhow::Result<()> {
         }
         Command::Density(args) => density::run(args),
         Command::Bench(b) => bench::run(b),
+        Command::Decompose(args) => decompose::run(args),
     }
 }
 
