@@ -113,6 +113,33 @@ pub fn unpack<const D: usize>(set: &mut impl PerParticle<D>, message: &[u8]) -> 
     n
 }
 
+/// Overwrites particles `at, at + 1, …` with those of a message from
+/// [`pack`] (of a set with the same registry); returns how many.
+pub fn unpack_at<const D: usize>(set: &mut impl PerParticle<D>, at: usize, message: &[u8]) -> usize {
+    fn put<T: Wire>(field: &mut [T], message: &[u8], offset: &mut usize, at: usize, n: usize) {
+        let bytes = &message[*offset..*offset + n * T::SIZE];
+        for (slot, chunk) in field[at..at + n].iter_mut().zip(bytes.chunks_exact(T::SIZE)) {
+            *slot = T::get(chunk);
+        }
+        *offset += n * T::SIZE;
+    }
+    if message.is_empty() {
+        return 0;
+    }
+    let n = decode::<u64>(&message[..8])[0] as usize;
+    let mut offset = 8;
+    for field in set.fields_mut() {
+        match field {
+            FieldMut::Vector(f) => put(f, message, &mut offset, at, n),
+            FieldMut::Scalar(f) => put(f, message, &mut offset, at, n),
+            FieldMut::Integer(f) => put(f, message, &mut offset, at, n),
+            FieldMut::Flag(f) => put(f, message, &mut offset, at, n),
+        }
+    }
+    assert_eq!(offset, message.len(), "a message of another registry");
+    n
+}
+
 /// The bytes one particle takes in a message of `set`'s registry.
 pub fn record_bytes<const D: usize>(set: &impl PerParticle<D>) -> usize {
     set.fields()
@@ -195,5 +222,8 @@ pub(crate) mod tests {
         assert_eq!(moved.flag, [false, true, false, false]);
         assert_eq!(moved.position[3], Vector::new([4.0, 5.0]));
         assert_eq!(unpack(&mut moved, &[]), 0);
+        assert_eq!(unpack_at(&mut moved, 0, &pack(&set, &[0])), 1);
+        assert_eq!((moved.id[0], moved.value[0], moved.flag[0]), (0, 0.0, true));
+        assert_eq!(moved.id[1..], [0, 1, 2]);
     }
 }

@@ -21,6 +21,8 @@
 //! assert_eq!(forward.value().to_bits(), backward.value().to_bits());
 //! ```
 
+use rayon::prelude::*;
+
 /// Limbs of 32 bits from 2^−1074 up: 2098 bits of range and some headroom.
 pub const LIMBS: usize = 68;
 
@@ -191,6 +193,20 @@ impl ExactSum {
         let [nan, plus_infinity, minus_infinity] = non_finite;
         Self { limbs, pending: 1, nan, plus_infinity, minus_infinity }
     }
+}
+
+/// The exact sum of a parallel iterator's terms: the same bits for any
+/// number of threads, since any grouping gives the same limbs.
+pub fn par_exact_sum(terms: impl ParallelIterator<Item = f64>) -> ExactSum {
+    terms
+        .fold(ExactSum::new, |mut sum, x| {
+            sum.add(x);
+            sum
+        })
+        .reduce(ExactSum::new, |mut a, b| {
+            a.merge(&b);
+            a
+        })
 }
 
 /// `x · 2^e` for `x ≥ 1` and `−1074 ≤ e ≤ 1023`: exact unless the result

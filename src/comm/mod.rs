@@ -22,7 +22,7 @@ mod serial;
 mod threads;
 pub mod wire;
 
-pub use exact_sum::{ExactSum, LIMBS};
+pub use exact_sum::{ExactSum, LIMBS, par_exact_sum};
 pub use serial::Serial;
 pub use threads::Threads;
 use wire::{decode, encode};

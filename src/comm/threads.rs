@@ -6,10 +6,15 @@
 //! a second barrier keeps the table until every rank has taken its messages.
 //! A rank that panics marks the group failed, and every rank waiting in a
 //! collective then panics too ("rank r failed"), so a failure never hangs the
-//! group; `run` re-raises the first rank's own panic.
+//! group; `run` re-raises the first rank's own panic. A collective that some
+//! rank never calls fails after two minutes instead of hanging.
 
 use super::Communicator;
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};
+
+/// How long a rank waits in a collective before it takes the group to be
+/// stuck (a rank that never calls it) and fails, rather than hang.
+const PATIENCE: std::time::Duration = std::time::Duration::from_secs(120);
 
 /// The communicator of one rank of an in-process group.
 #[derive(Debug)]
@@ -101,12 +106,22 @@ impl Threads {
             self.hub.changed.notify_all();
             return state;
         }
+        let started = std::time::Instant::now();
         while state.generation == generation {
             if let Some(rank) = state.failed {
                 drop(state);
                 panic!("rank {rank} failed");
             }
-            state = self.hub.changed.wait(state).unwrap_or_else(|e| e.into_inner());
+            if started.elapsed() > PATIENCE {
+                drop(state);
+                panic!(
+                    "rank {} waited {} s in a collective that not every rank called: the ranks disagree on the sequence of collectives",
+                    self.rank,
+                    PATIENCE.as_secs()
+                );
+            }
+            let (next, _) = self.hub.changed.wait_timeout(state, PATIENCE / 10).unwrap_or_else(|e| e.into_inner());
+            state = next;
         }
         state
     }

@@ -9,6 +9,8 @@ use crate::math::Vector;
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Brute<const D: usize> {
     positions: Vec<Vector<D>>,
+    /// The particles in the order they are visited (by index if empty).
+    visit: Vec<u32>,
     domain: Option<Domain<D>>,
     radius_squared: f64,
 }
@@ -17,11 +19,13 @@ impl<const D: usize> Brute<D> {
     #[inline]
     fn scan(&self, x: Vector<D>, skip: Option<usize>, mut f: impl FnMut(usize, Vector<D>, f64)) {
         let Some(domain) = &self.domain else { return };
-        for (j, &xj) in self.positions.iter().enumerate() {
+        let n = self.positions.len();
+        for k in 0..n {
+            let j = if self.visit.is_empty() { k } else { self.visit[k] as usize };
             if Some(j) == skip {
                 continue;
             }
-            let r_ij = domain.separation(x, xj);
+            let r_ij = domain.separation(x, self.positions[j]);
             let r2 = r_ij.norm_squared();
             if r2 < self.radius_squared {
                 f(j, r_ij, r2.sqrt());
@@ -31,7 +35,11 @@ impl<const D: usize> Brute<D> {
 }
 
 impl<const D: usize> SearchMethod<D> for Brute<D> {
-    fn rebuild(&mut self, positions: &[Vector<D>], _bounds: (Vector<D>, Vector<D>), domain: &Domain<D>, radius: f64) {
+    fn rebuild(&mut self, positions: &[Vector<D>], extent: &super::Extent<'_, D>, domain: &Domain<D>, radius: f64) {
+        self.visit.clear();
+        if let Some(tie) = extent.tie {
+            self.visit.extend_from_slice(&tie.by_rank);
+        }
         self.positions.clear();
         self.positions.extend_from_slice(positions);
         self.domain = Some(*domain);

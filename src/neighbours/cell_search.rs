@@ -1,8 +1,8 @@
 //! The machinery shared by the cell-based methods; they differ only in how a
 //! cell's particles are found (their [`CellIndex`]).
 //!
-//! - Every particle gets a cell key; particles are sorted by (key, index) with a
-//!   parallel radix sort, and their positions copied in that order, one array
+//! - Every particle gets a cell key; particles are sorted by (key, index), or
+//!   by (key, id) for a search in id order, with a parallel radix sort, and their positions copied in that order, one array
 //!   per axis (double precision, and single precision for the prefilter).
 //! - After a step, when the cells are unchanged, only the particles whose key
 //!   changed are moved: sorted among themselves and merged back (temporal
@@ -15,10 +15,10 @@
 //!   cell's runs are computed and its candidates gathered once for all its
 //!   particles.
 
-use super::SearchMethod;
 use super::filter::{CellQuery, Isa, Run, SLACK, Soa, filter_cell, filter_run};
 use super::lists::{CHUNK_ROWS, NeighbourLists};
 use super::sort::{RadixSorter, Shared};
+use super::{Extent, SearchMethod, Tie};
 use crate::domain::Domain;
 use crate::math::Vector;
 use rayon::prelude::*;
@@ -200,21 +200,31 @@ impl<const D: usize, I: CellIndex<D>> CellSearch<D, I> {
         }
     }
 
-    /// Sorts the slots by key from scratch.
-    fn sort(&mut self, positions: &[Vector<D>]) {
+    /// Sorts the slots by (key, index), or (key, tie rank), from scratch.
+    fn sort(&mut self, positions: &[Vector<D>], tie: Option<&Tie>) {
         self.keys.clear();
         let index = &self.index;
-        self.keys.par_extend(positions.par_iter().map(|&x| index.key(x)));
+        match tie {
+            None => self.keys.par_extend(positions.par_iter().map(|&x| index.key(x))),
+            // Keys in rank order: the stable sort then orders equal keys by rank.
+            Some(t) => self.keys.par_extend(t.by_rank.par_iter().map(|&i| index.key(positions[i as usize]))),
+        }
         let sorted = self.sorter.sort(&self.keys, self.index.max_key(), &mut self.order);
         self.slot_key.clear();
         self.slot_key.extend_from_slice(sorted);
+        if let Some(t) = tie {
+            self.order.par_iter_mut().for_each(|r| *r = t.by_rank[*r as usize]);
+        }
     }
 
     /// Re-sorts after the particles moved within unchanged cells: only the
     /// particles whose key changed are moved (sorted among themselves and
     /// merged back). Returns false, doing nothing, when too many moved for this
     /// to pay.
-    fn resort(&mut self, positions: &[Vector<D>]) -> bool {
+    fn resort(&mut self, positions: &[Vector<D>], tie: Option<&Tie>) -> bool {
+        if tie.is_some_and(|t| t.changed) {
+            return false;
+        }
         let n = positions.len();
         self.keys.clear();
         let index = &self.index;
@@ -226,7 +236,8 @@ impl<const D: usize, I: CellIndex<D>> CellSearch<D, I> {
         if moved > n / 8 {
             return false;
         }
-        let key = |k: u32, i: u32| (k as u64) << 32 | i as u64;
+        // Within a key: by index, or by tie rank (mapped back below).
+        let key = |k: u32, i: u32| (k as u64) << 32 | tie.map_or(i, |t| t.rank[i as usize]) as u64;
         let mut movers: Vec<u64> = Vec::with_capacity(moved);
         let mut stayers: Vec<u64> = Vec::with_capacity(n - moved);
         for ((&k, &old), &i) in self.keys.iter().zip(&self.slot_key).zip(&self.order) {
@@ -244,21 +255,21 @@ impl<const D: usize, I: CellIndex<D>> CellSearch<D, I> {
                 movers[b - 1]
             };
             self.slot_key[s] = (k >> 32) as u32;
-            self.order[s] = k as u32;
+            self.order[s] = tie.map_or(k as u32, |t| t.by_rank[k as u32 as usize]);
         }
         true
     }
 }
 
 impl<const D: usize, I: CellIndex<D>> SearchMethod<D> for CellSearch<D, I> {
-    fn rebuild(&mut self, positions: &[Vector<D>], bounds: (Vector<D>, Vector<D>), domain: &Domain<D>, radius: f64) {
+    fn rebuild(&mut self, positions: &[Vector<D>], extent: &Extent<'_, D>, domain: &Domain<D>, radius: f64) {
         let n = positions.len();
-        let same_cells = self.index.prepare(n, bounds, domain, radius)
+        let same_cells = self.index.prepare(extent.count, extent.bounds, domain, radius)
             && self.order.len() == n
             && self.domain.as_ref() == Some(domain)
             && self.radius == radius;
-        if !(same_cells && self.resort(positions)) {
-            self.sort(positions);
+        if !(same_cells && self.resort(positions, extent.tie)) {
+            self.sort(positions, extent.tie);
         }
         self.slot.resize(n, 0);
         let slot = Shared(self.slot.as_mut_ptr());

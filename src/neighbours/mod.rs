@@ -151,8 +151,8 @@ impl FromStr for Method {
 pub(crate) trait SearchMethod<const D: usize>: Send + Sync {
     /// Rebuilds the structure for `positions`, which [`NeighbourSearch`] has
     /// checked (finite, inside the box on periodic axes, at most `u32::MAX`)
-    /// and whose bounding box is `bounds`.
-    fn rebuild(&mut self, positions: &[Vector<D>], bounds: (Vector<D>, Vector<D>), domain: &Domain<D>, radius: f64);
+    /// and which lie within `extent.bounds`.
+    fn rebuild(&mut self, positions: &[Vector<D>], extent: &Extent<'_, D>, domain: &Domain<D>, radius: f64);
 
     /// Calls `f(j, r_ij, |r_ij|)` for every neighbour `j ≠ i` of particle `i`.
     fn for_each_neighbour<F: FnMut(usize, Vector<D>, f64)>(&self, i: usize, f: F);
@@ -180,6 +180,62 @@ pub(crate) trait SearchMethod<const D: usize>: Send + Sync {
     /// A z-order (Morton) permutation of the particles: new position `k` holds
     /// old particle `order[k]`.
     fn spatial_order(&self) -> Vec<usize>;
+}
+
+/// The whole particle set a search is a part of (on one rank of several):
+/// its bounding box and its count over all ranks. A search sized by the
+/// whole set has the same cells on every rank.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Whole<const D: usize> {
+    /// The component-wise bounding box of all positions.
+    pub bounds: (Vector<D>, Vector<D>),
+    /// The number of particles.
+    pub count: usize,
+}
+
+/// The order of particles within a cell: by a rank per particle (its id's
+/// place among the ids) instead of by index.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Tie {
+    /// The ids the ranks were computed from.
+    ids: Vec<u64>,
+    /// `rank[i]`: the place of particle `i`'s id among the ids.
+    pub rank: Vec<u32>,
+    /// `by_rank[r]`: the particle of rank `r`.
+    pub by_rank: Vec<u32>,
+    /// Whether the ranks changed since the last rebuild.
+    pub changed: bool,
+}
+
+impl Tie {
+    /// Updates the ranks for `ids` (distinct), recomputing them only if the ids changed.
+    fn update(&mut self, ids: &[u64]) {
+        self.changed = self.ids != ids;
+        if !self.changed {
+            return;
+        }
+        self.ids.clear();
+        self.ids.extend_from_slice(ids);
+        self.by_rank.clear();
+        self.by_rank.par_extend((0..ids.len() as u32).into_par_iter());
+        self.by_rank.par_sort_unstable_by_key(|&i| ids[i as usize]);
+        self.rank.resize(ids.len(), 0);
+        let rank = sort::Shared(self.rank.as_mut_ptr());
+        self.by_rank.par_iter().enumerate().for_each(|(r, &i)| {
+            // SAFETY: `by_rank` is a permutation: each i is written once.
+            unsafe { *rank.at(i as usize) = r as u32 };
+        });
+    }
+}
+
+/// What a rebuild sizes its cells by and orders a cell's particles by.
+pub(crate) struct Extent<'a, const D: usize> {
+    /// A box holding every position (of the whole set).
+    pub bounds: (Vector<D>, Vector<D>),
+    /// The particles of the whole set.
+    pub count: usize,
+    /// The order within a cell; by index if none.
+    pub tie: Option<&'a Tie>,
 }
 
 /// The methods' structures, one variant each.
@@ -213,6 +269,7 @@ pub struct NeighbourSearch<const D: usize> {
     radius: f64,
     len: usize,
     structure: Structure<D>,
+    tie: Tie,
 }
 
 impl<const D: usize> NeighbourSearch<D> {
@@ -227,7 +284,7 @@ impl<const D: usize> NeighbourSearch<D> {
             Method::SpatialHash => Structure::SpatialHash(Box::default()),
             Method::CompactHash => Structure::CompactHash(Box::default()),
         };
-        Ok(Self { method, domain, radius, len: 0, structure })
+        Ok(Self { method, domain, radius, len: 0, structure, tie: Tie::default() })
     }
 
     /// The method.
@@ -261,9 +318,37 @@ impl<const D: usize> NeighbourSearch<D> {
     /// once per parallel pass).
     pub fn update(&mut self, positions: &[Vector<D>]) -> Result<(), SearchError> {
         let bounds = check_positions(&self.domain, positions)?;
+        let extent = Extent { bounds, count: positions.len(), tie: None };
         let (domain, radius) = (&self.domain, self.radius);
         let structure = &mut self.structure;
-        rayon::scope(|_| on_structure!(structure, s => s.rebuild(positions, bounds, domain, radius)));
+        rayon::scope(|_| on_structure!(structure, s => s.rebuild(positions, &extent, domain, radius)));
+        self.len = positions.len();
+        Ok(())
+    }
+
+    /// Rebuilds the search as [`update`](Self::update) does, with the
+    /// particles of a cell visited in the order of their (distinct) `ids`
+    /// rather than their indices, and with the cells of the `whole` set
+    /// (all ranks') if given. The neighbours of a particle then come in an
+    /// order that depends on the positions and ids of the particles near it
+    /// only: the same on every rank that holds them, however the particles
+    /// are stored.
+    pub fn update_in_id_order(
+        &mut self,
+        positions: &[Vector<D>],
+        ids: &[u64],
+        whole: Option<Whole<D>>,
+    ) -> Result<(), SearchError> {
+        assert_eq!(ids.len(), positions.len(), "one id per particle");
+        let bounds = check_positions(&self.domain, positions)?;
+        self.tie.update(ids);
+        let extent = match whole {
+            Some(w) => Extent { bounds: w.bounds, count: w.count, tie: Some(&self.tie) },
+            None => Extent { bounds, count: positions.len(), tie: Some(&self.tie) },
+        };
+        let (domain, radius) = (&self.domain, self.radius);
+        let structure = &mut self.structure;
+        rayon::scope(|_| on_structure!(structure, s => s.rebuild(positions, &extent, domain, radius)));
         self.len = positions.len();
         Ok(())
     }

@@ -27,7 +27,8 @@ fn scalar_grid_pair_set<const D: usize>(
     positions: &[Vector<D>],
 ) -> (PairSet, NeighbourLists) {
     let mut grid = Grid::with_isa(filter::Isa::Scalar);
-    grid.rebuild(positions, check_positions(&domain, positions).unwrap(), &domain, radius);
+    let bounds = check_positions(&domain, positions).unwrap();
+    grid.rebuild(positions, &super::Extent { bounds, count: positions.len(), tie: None }, &domain, radius);
     let set = (0..positions.len())
         .map(|i| {
             let mut list = Vec::new();
@@ -254,5 +255,87 @@ fn an_updated_search_gives_the_lists_of_a_fresh_one() {
                 assert_eq!(updated.to_csr(), again.to_csr(), "{method}, periodic {periodic:?}");
             }
         }
+    }
+}
+
+/// The neighbour ids of every particle, in the order visited, by id of the particle.
+fn visit_orders<const D: usize>(
+    method: Method,
+    domain: Domain<D>,
+    radius: f64,
+    positions: &[Vector<D>],
+    ids: &[u64],
+    whole: Option<Whole<D>>,
+) -> std::collections::BTreeMap<u64, (Vec<u64>, Vec<u64>)> {
+    let mut search = NeighbourSearch::new(method, domain, radius).unwrap();
+    // First with a few particles elsewhere along the periodic x axis: the
+    // second update moves them back on the incremental path where there is one.
+    let moved: Vec<Vector<D>> = positions
+        .iter()
+        .enumerate()
+        .map(|(i, &x)| {
+            let mut y = x;
+            if ids[i].is_multiple_of(16) {
+                y[0] += 0.1;
+            }
+            domain.wrap(y)
+        })
+        .collect();
+    search.update_in_id_order(&moved, ids, whole).unwrap();
+    search.update_in_id_order(positions, ids, whole).unwrap();
+    let mut lists = NeighbourLists::new();
+    search.fill_lists(&mut lists);
+    (0..positions.len())
+        .map(|i| {
+            let mut visited = Vec::new();
+            search.for_each_neighbour(i, |j, _, _| visited.push(ids[j]));
+            let listed = lists.neighbours(i).iter().map(|&j| ids[j as usize]).collect();
+            (ids[i], (visited, listed))
+        })
+        .collect()
+}
+
+/// A search in id order visits the neighbours of a particle in the same
+/// order however the particles are stored, and on a part of the set that
+/// holds its neighbours, sized by the whole: the order a distributed run
+/// relies on.
+#[test]
+fn id_order_does_not_depend_on_storage_or_on_the_rest_of_the_set() {
+    let domain = Domain::<2>::new(Vector::zeros(), Vector::new([1.0, 0.6]), [true, false]).unwrap();
+    let radius = 0.08;
+    let mut positions = crate::setup::random_positions(700, &domain, 9);
+    positions.extend(positions.clone().into_iter().step_by(23)); // duplicates
+    let ids: Vec<u64> = (0..positions.len() as u64).map(|i| i * 7 + 3).collect();
+    let bounds = check_positions(&domain, &positions).unwrap();
+    let whole = Whole { bounds, count: positions.len() };
+    // A reversed and interleaved storage order.
+    let n = positions.len();
+    let shuffle: Vec<usize> = (0..n).map(|k| (k * 389) % n).collect();
+    assert!(crate::particles::is_permutation(&shuffle, n));
+    let shuffled_x: Vec<Vector<2>> = shuffle.iter().map(|&i| positions[i]).collect();
+    let shuffled_ids: Vec<u64> = shuffle.iter().map(|&i| ids[i]).collect();
+    // The particles of the left 40% of the box (and, wrapped, near x = 1).
+    let part: Vec<usize> = (0..n).filter(|&i| positions[i][0] < 0.4 || positions[i][0] > 0.95).collect();
+    let part_x: Vec<Vector<2>> = part.iter().map(|&i| positions[i]).collect();
+    let part_ids: Vec<u64> = part.iter().map(|&i| ids[i]).collect();
+    for method in Method::ALL {
+        let stored = visit_orders(method, domain, radius, &positions, &ids, None);
+        let reordered = visit_orders(method, domain, radius, &shuffled_x, &shuffled_ids, None);
+        assert_eq!(stored, reordered, "{method}: the order depends on the storage");
+        for (id, (visited, listed)) in &stored {
+            assert_eq!(visited, listed, "{method}: lists and queries differ for id {id}");
+        }
+        let sized = visit_orders(method, domain, radius, &positions, &ids, Some(whole));
+        let on_part = visit_orders(method, domain, radius, &part_x, &part_ids, Some(whole));
+        let mut checked = 0;
+        for &i in &part {
+            let id = ids[i];
+            // Particles whose whole neighbourhood is in the part.
+            if (0.1..0.3).contains(&positions[i][0]) {
+                assert_eq!(on_part[&id], sized[&id], "{method}: id {id} at {:?}", positions[i]);
+                checked += 1;
+            }
+        }
+        assert!(checked > 100);
     }
 }

@@ -36,6 +36,12 @@ pub enum BuildError {
     /// Particles outside the domain.
     #[error("{0}")]
     Placement(String),
+    /// What a distributed run cannot do (yet).
+    #[error("{0}")]
+    NotDistributed(String),
+    /// The decomposition cannot be made.
+    #[error(transparent)]
+    Decomposition(#[from] crate::decomposition::DecompositionError),
     /// The scene needs more memory than the machine has.
     #[error(transparent)]
     TooLarge(#[from] TooLarge),
@@ -337,12 +343,15 @@ impl<const D: usize> Simulation<D> {
             scratch: Default::default(),
             incompressible: Default::default(),
             lattice: Vec::new(),
+            ghosts: 0,
+            whole: None,
+            skip: Vec::new(),
         };
         if sim.model.remesh_every > 0 {
             sim.lattice = sim.particles.position.clone();
         }
         // Start in the search's order.
-        sim.search.update(&sim.particles.position)?;
+        sim.update_search()?;
         sim.reorder();
         Ok(sim)
     }

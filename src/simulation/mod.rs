@@ -19,18 +19,21 @@
 //! the run that never stopped.
 
 mod build;
+mod distributed;
 pub mod incompressible;
 mod lanes;
 mod rates;
 mod remesh;
 mod state;
 
+use crate::comm::par_exact_sum;
 use crate::domain::Domain;
+use crate::fields::{Field, FieldMut, PerParticle};
 use crate::integrate::{TimeStep, kicks};
 use crate::kernels::KernelKind;
 use crate::math::Vector;
 use crate::neighbours::{Method, NeighbourLists, NeighbourSearch, SearchError};
-use crate::particles::{Particles, permute_field};
+use crate::particles::Particles;
 use crate::physics::eos::EquationOfState;
 use crate::physics::lind2012;
 use crate::physics::pressure::Pressure;
@@ -41,6 +44,8 @@ use std::time::Instant;
 use thiserror::Error;
 
 pub use build::{BuildError, bytes_per_particle, count_particles, lattice_neighbours};
+pub use distributed::Distributed;
+pub(crate) use distributed::{OneRank, Ranks};
 pub use incompressible::{SolveSettings, SolveStats};
 
 /// Why a simulation stopped.
@@ -105,6 +110,14 @@ pub enum SimulationError {
     /// The neighbour search refused the state.
     #[error(transparent)]
     Search(#[from] SearchError),
+    /// Another rank of a distributed run stopped; every rank stops with it.
+    #[error("rank {rank} stopped: {message}")]
+    OnRank {
+        /// The lowest rank that failed.
+        rank: usize,
+        /// Its error.
+        message: String,
+    },
 }
 
 /// The physical model of a scene, resolved to numbers.
@@ -265,6 +278,14 @@ pub struct Simulation<const D: usize> {
     incompressible: incompressible::Scratch<D>,
     /// The initial lattice of the fluid, for remeshing (empty when off).
     lattice: Vec<Vector<D>>,
+    /// Ghosts (copies of other ranks' particles) after the owned particles,
+    /// while a step's rates are computed; 0 otherwise.
+    pub(crate) ghosts: usize,
+    /// The whole particle set across ranks, which sizes the search's cells
+    /// (`None`: this set is the whole).
+    pub(crate) whole: Option<crate::neighbours::Whole<D>>,
+    /// Scratch: the particles without lists (walls and ghosts).
+    skip: Vec<bool>,
 }
 
 /// What one step did.
@@ -305,27 +326,33 @@ impl<const D: usize> Simulation<D> {
     /// outside the pool, the caller waits once per step rather than once per
     /// parallel loop).
     pub fn step(&mut self, end_time: f64) -> Result<StepReport, SimulationError> {
-        rayon::scope(|_| self.step_in_pool(end_time))
+        rayon::scope(|_| self.step_in_pool(end_time, &mut OneRank))
     }
 
-    /// [`step`](Self::step), on a worker of the pool.
-    fn step_in_pool(&mut self, end_time: f64) -> Result<StepReport, SimulationError> {
+    /// [`step`](Self::step) with `ranks` the other ranks of a distributed run
+    /// (on a worker of the pool for one rank, on the rank's own thread for several).
+    pub(crate) fn step_in_pool(
+        &mut self,
+        end_time: f64,
+        ranks: &mut dyn Ranks<D>,
+    ) -> Result<StepReport, SimulationError> {
         if self.model.solver.is_incompressible() {
             return self.step_incompressible(end_time);
         }
         if !self.rates_current {
-            self.compute_rates()?;
+            self.compute_rates_with(ranks)?;
         }
         let start = Instant::now();
-        let dt = self.next_dt(end_time)?;
+        let dt = self.next_dt(end_time, ranks);
+        let dt = ranks.agree(dt)?;
         let (first, second) = kicks(self.model.integrator);
         self.kick(first * dt);
         self.timings.integrate += start.elapsed().as_secs_f64();
-        self.advance_density(dt);
+        self.advance_density_with(dt, ranks);
         let start = Instant::now();
         let report = self.drift(dt);
         self.timings.integrate += start.elapsed().as_secs_f64();
-        self.compute_rates()?;
+        self.compute_rates_with(ranks)?;
         let start = Instant::now();
         if second > 0.0 {
             self.kick(second * dt);
@@ -333,8 +360,12 @@ impl<const D: usize> Simulation<D> {
         self.time += dt;
         self.step += 1;
         self.dt = dt;
-        self.check()?;
+        ranks.agree(self.check())?;
         self.timings.integrate += start.elapsed().as_secs_f64();
+        if ranks.distributed() {
+            // Each rank's particles are kept in (key, id) order as they migrate.
+            return Ok(report);
+        }
         if self.model.remesh_every > 0 && self.step.is_multiple_of(self.model.remesh_every) {
             let lattice = std::mem::take(&mut self.lattice);
             let result = self.remesh(&lattice);
@@ -350,8 +381,8 @@ impl<const D: usize> Simulation<D> {
 
     /// The next step: the time-step limits for the current speeds and
     /// accelerations, cut to reach `end_time`; an error if it collapsed.
-    fn next_dt(&self, end_time: f64) -> Result<f64, SimulationError> {
-        let (max_speed, mut max_acceleration, culprit) = self.maxima();
+    fn next_dt(&self, end_time: f64, ranks: &dyn Ranks<D>) -> Result<f64, SimulationError> {
+        let (max_speed, mut max_acceleration, culprit) = self.maxima(ranks);
         if self.model.solver.is_incompressible() {
             // The pressure is implicit and the viscous forces are bounded by the
             // viscous limit: the force limit is on the body force.
@@ -395,7 +426,7 @@ impl<const D: usize> Simulation<D> {
     /// The largest fluid speed and acceleration, and the index of the particle
     /// that limits the step most (the fastest, or the most accelerated where
     /// the force limit is the tighter).
-    fn maxima(&self) -> (f64, f64, usize) {
+    fn maxima(&self, ranks: &dyn Ranks<D>) -> (f64, f64, usize) {
         let wall = &self.wall;
         // (|v|², index), (|a|², index); ties go to the lower index, so the
         // result does not depend on the threads.
@@ -406,7 +437,9 @@ impl<const D: usize> Simulation<D> {
             .filter(|&i| !wall[i])
             .map(|i| ((self.particles.velocity[i].norm_squared(), i), (self.acceleration[i].norm_squared(), i)))
             .reduce(|| ((0.0, 0), (0.0, 0)), |a: Max, b: Max| (pick(a.0, b.0), pick(a.1, b.1)));
-        let (speed, acceleration) = (v2.sqrt(), a2.sqrt());
+        let mut squares = [v2, a2];
+        ranks.max(&mut squares);
+        let (speed, acceleration) = (squares[0].sqrt(), squares[1].sqrt());
         let ts = &self.model.time_step;
         let by_force = acceleration > 0.0
             && ts.force * (ts.spacing / acceleration).sqrt() < ts.cfl * ts.spacing / (ts.sound_speed + speed);
@@ -460,30 +493,7 @@ impl<const D: usize> Simulation<D> {
 
     /// Keeps particles `order[0], order[1], …` in that order, in every array.
     fn select(&mut self, order: &[usize]) {
-        let p = &mut self.particles;
-        for field in [
-            &mut p.position,
-            &mut p.velocity,
-            &mut self.acceleration,
-            &mut self.xsph,
-            &mut self.concentration_gradient,
-            &mut self.wall_normal,
-        ] {
-            permute_field(field, order);
-        }
-        for field in [
-            &mut p.mass,
-            &mut p.density,
-            &mut p.pressure,
-            &mut self.density_rate,
-            &mut self.wall_depth,
-            &mut self.pressure_stiffness,
-            &mut self.divergence_stiffness,
-        ] {
-            permute_field(field, order);
-        }
-        permute_field(&mut p.id, order);
-        permute_field(&mut self.wall, order);
+        crate::fields::select(self, order);
     }
 
     /// Permutes every array along the search's z-order; returns whether
@@ -547,66 +557,80 @@ impl<const D: usize> Simulation<D> {
         if self.model.solver.is_incompressible() { (ratio - 1.0).max(0.0) } else { (ratio - 1.0).abs() }
     }
 
-    /// Totals over the fluid, summed in a fixed order.
+    /// Totals over the fluid, each sum exact (the same bits whatever the
+    /// order of the particles, the threads or the ranks).
     pub fn diagnostics(&self) -> Diagnostics<D> {
         let p = &self.particles;
         let g = self.model.gravity;
         let rho0 = self.model.rest_density;
-        const CHUNK: usize = 4096;
-        let partial: Vec<(f64, f64, Vector<D>, f64, f64, usize, f64)> = (0..p.len())
-            .collect::<Vec<_>>()
-            .par_chunks(CHUNK)
-            .map(|chunk| {
-                let mut t = (0.0, 0.0, Vector::zeros(), 0.0, 0.0f64, 0usize, 0.0);
-                for &i in chunk {
-                    if self.wall[i] {
-                        continue;
-                    }
-                    let (m, v) = (p.mass[i], p.velocity[i]);
-                    t.0 += 0.5 * m * v.norm_squared();
-                    t.1 -= m * g.dot(p.position[i]);
-                    t.2 += v * m;
-                    t.3 += m * v.norm();
-                    let error = self.density_error(p.density[i] / rho0);
-                    t.4 = t.4.max(error);
-                    t.5 += 1;
-                    t.6 += error;
-                }
-                t
-            })
-            .collect();
-        let mut d = Diagnostics {
+        let fluid = || (0..p.len()).into_par_iter().filter(|&i| !self.wall[i]);
+        let sum = |term: &(dyn Fn(usize) -> f64 + Sync)| par_exact_sum(fluid().map(term)).value();
+        let error = |i: usize| self.density_error(p.density[i] / rho0);
+        Diagnostics {
             time: self.time,
             dt: self.dt,
-            kinetic_energy: 0.0,
-            potential_energy: 0.0,
-            momentum: Vector::zeros(),
-            momentum_scale: 0.0,
-            max_density_error: 0.0,
-            mean_density_error: 0.0,
+            kinetic_energy: sum(&|i| 0.5 * p.mass[i] * p.velocity[i].norm_squared()),
+            potential_energy: sum(&|i| -p.mass[i] * g.dot(p.position[i])),
+            momentum: Vector::from_fn(|k| sum(&|i| p.mass[i] * p.velocity[i][k])),
+            momentum_scale: sum(&|i| p.mass[i] * p.velocity[i].norm()),
+            max_density_error: fluid().map(error).reduce(|| 0.0, f64::max),
+            mean_density_error: {
+                let n = fluid().count();
+                if n > 0 { sum(&error) / n as f64 } else { 0.0 }
+            },
             pressure_iterations: self.solve_stats.pressure_iterations,
             divergence_iterations: self.solve_stats.divergence_iterations,
-            fluid_particles: 0,
-        };
-        let mut error_sum = 0.0;
-        for t in partial {
-            d.kinetic_energy += t.0;
-            d.potential_energy += t.1;
-            d.momentum += t.2;
-            d.momentum_scale += t.3;
-            d.max_density_error = d.max_density_error.max(t.4);
-            d.fluid_particles += t.5;
-            error_sum += t.6;
+            fluid_particles: fluid().count(),
         }
-        if d.fluid_particles > 0 {
-            d.mean_density_error = error_sum / d.fluid_particles as f64;
-        }
-        d
     }
 
     /// The neighbour search method.
     pub fn search_method(&self) -> Method {
         self.search.method()
+    }
+}
+
+/// The per-particle arrays of a simulation, once, for both borrows.
+macro_rules! simulation_fields {
+    ($sim:expr, $field:ident, $($r:tt)*) => {{
+        let p = $($r)* $sim.particles;
+        vec![
+            $field::Vector($($r)* p.position),
+            $field::Vector($($r)* p.velocity),
+            $field::Vector($($r)* $sim.acceleration),
+            $field::Vector($($r)* $sim.xsph),
+            $field::Vector($($r)* $sim.concentration_gradient),
+            $field::Vector($($r)* $sim.wall_normal),
+            $field::Scalar($($r)* p.mass),
+            $field::Scalar($($r)* p.density),
+            $field::Scalar($($r)* p.pressure),
+            $field::Scalar($($r)* $sim.density_rate),
+            $field::Scalar($($r)* $sim.wall_depth),
+            $field::Scalar($($r)* $sim.pressure_stiffness),
+            $field::Scalar($($r)* $sim.divergence_stiffness),
+            $field::Integer($($r)* p.id),
+            $field::Flag($($r)* $sim.wall),
+        ]
+    }};
+}
+
+/// Every per-particle array of the state (not the per-step scratch): what
+/// reordering permutes and what travels with a particle to another rank.
+impl<const D: usize> PerParticle<D> for Simulation<D> {
+    fn fields(&self) -> Vec<Field<'_, D>> {
+        simulation_fields!(self, Field, &)
+    }
+
+    fn fields_mut(&mut self) -> Vec<FieldMut<'_, D>> {
+        simulation_fields!(self, FieldMut, &mut)
+    }
+
+    fn positions(&self) -> &[Vector<D>] {
+        &self.particles.position
+    }
+
+    fn ids(&self) -> &[u64] {
+        &self.particles.id
     }
 }
 

@@ -3,7 +3,7 @@
 //! pass over each fluid particle's neighbours.
 
 use super::lanes::{self, LaneInputs, LaneModel, LaneViscosity};
-use super::{Model, Simulation, SimulationError};
+use super::{Model, Ranks, Simulation, SimulationError};
 use crate::kernels::muller::{Spiky, Viscosity as ViscosityKernel};
 use crate::kernels::{Kernel, KernelVisitor, ScaledKernel};
 use crate::math::Vector;
@@ -21,15 +21,42 @@ use std::time::Instant;
 impl<const D: usize> Simulation<D> {
     /// Recomputes every rate for the current positions, velocities and densities.
     pub(crate) fn compute_rates(&mut self) -> Result<(), SimulationError> {
+        self.compute_rates_with(&mut super::OneRank)
+    }
+
+    /// [`compute_rates`](Self::compute_rates) of the owned particles of a
+    /// distributed run: particles go to their owners and ghosts arrive
+    /// before the search, the owners' densities and wall states reach the
+    /// ghosts between the passes, and the ghosts leave at the end.
+    pub(crate) fn compute_rates_with(&mut self, ranks: &mut dyn Ranks<D>) -> Result<(), SimulationError> {
         let start = Instant::now();
-        self.search.update(&self.particles.position).map_err(|e| self.search_error(e))?;
-        // Lists for the fluid only: walls are found as neighbours of the fluid.
-        self.search.fill_lists_except(&mut self.lists, &self.wall);
+        ranks.attach_ghosts(self, true);
+        let searched = self.update_search().map_err(|e| self.search_error(e));
+        let searched = ranks.agree(searched);
+        if searched.is_err() {
+            ranks.detach_ghosts(self);
+        }
+        searched?;
+        self.fill_fluid_lists();
         self.timings.search += start.elapsed().as_secs_f64();
         let kernel = self.model.kernel;
-        kernel.visit(Pass::Rates(self));
+        kernel.visit(Pass::Rates(self, ranks));
+        ranks.detach_ghosts(self);
         self.rates_current = true;
         Ok(())
+    }
+
+    /// Lists for the owned fluid only: walls are found as neighbours of the
+    /// fluid, ghosts are computed by their owners.
+    fn fill_fluid_lists(&mut self) {
+        if self.ghosts == 0 {
+            self.search.fill_lists_except(&mut self.lists, &self.wall);
+            return;
+        }
+        let owned = self.particles.len() - self.ghosts;
+        self.skip.clear();
+        self.skip.extend(self.wall.iter().enumerate().map(|(i, &w)| w || i >= owned));
+        self.search.fill_lists_except(&mut self.lists, &self.skip);
     }
 }
 
@@ -175,7 +202,7 @@ fn lane_density_rate<K: Kernel, const D: usize>(
 /// The pair passes, run with the scene's kernel as a concrete type.
 enum Pass<'a, const D: usize> {
     /// Search done: densities, pressures, walls, forces ([`rates`]).
-    Rates(&'a mut Simulation<D>),
+    Rates(&'a mut Simulation<D>, &'a mut dyn Ranks<D>),
     /// The continuity equation's rates ([`density_rates`]).
     DensityRates(&'a mut Simulation<D>),
 }
@@ -184,13 +211,13 @@ impl<const D: usize> KernelVisitor for Pass<'_, D> {
     type Output = ();
     fn visit<K: Kernel>(self, kernel: K) {
         match self {
-            Self::Rates(sim) => rates(sim, kernel),
+            Self::Rates(sim, ranks) => rates(sim, kernel, ranks),
             Self::DensityRates(sim) => density_rates(sim, kernel),
         }
     }
 }
 
-fn rates<K: Kernel, const D: usize>(sim: &mut Simulation<D>, kernel: K) {
+fn rates<K: Kernel, const D: usize>(sim: &mut Simulation<D>, kernel: K, ranks: &mut dyn Ranks<D>) {
     let start = Instant::now();
     let model = sim.model.clone();
     let w: ScaledKernel<K, D> = model.scaled_kernel(kernel);
@@ -213,7 +240,14 @@ fn rates<K: Kernel, const D: usize>(sim: &mut Simulation<D>, kernel: K) {
         // The lattice-normalised kernel's value (the sum above is the continuum kernel's).
         let value = model.lattice_normalisation.0;
         p.density.par_iter_mut().zip(wall).filter(|(_, w)| !**w).for_each(|(rho, _)| *rho *= value);
+        if ranks.distributed() {
+            // The ghosts' densities are their owners' (summed over all their
+            // neighbours). Collective: every rank shares, ghosts or not.
+            ranks.share(sim);
+        }
     }
+    let (lists, wall) = (&sim.lists, &sim.wall);
+    let p = &mut sim.particles;
     // Fluid pressures and sound speeds.
     let eos = model.eos;
     sim.sound_speed.resize(n, 0.0);
@@ -239,9 +273,17 @@ fn rates<K: Kernel, const D: usize>(sim: &mut Simulation<D>, kernel: K) {
             }
         }
     });
+    let search = &sim.search;
+    // Fluid ghosts have no lists: the walls near them are found by search.
+    (n - sim.ghosts..n).into_par_iter().filter(|&i| !wall[i]).for_each(|i| {
+        search.for_each_neighbour(i, |j, _, _| {
+            if wall[j] {
+                seen[j].store(true, Ordering::Relaxed);
+            }
+        });
+    });
     let touched: Vec<u32> =
         (0..n as u32).into_par_iter().filter(|&i| seen[i as usize].load(Ordering::Relaxed)).collect();
-    let search = &sim.search;
     let walls: Vec<(usize, f64)> = touched
         .par_iter()
         .map(|&i| {
@@ -277,6 +319,15 @@ fn rates<K: Kernel, const D: usize>(sim: &mut Simulation<D>, kernel: K) {
         p.mass[i] = p.density[i] * volume;
         sim.sound_speed[i] = eos.sound_speed(p.density[i]);
     }
+    if ranks.distributed() {
+        // The ghost walls' states are their owners' (collective).
+        ranks.share(sim);
+        for i in n - sim.ghosts..n {
+            if sim.wall[i] {
+                sim.sound_speed[i] = eos.sound_speed(sim.particles.density[i]);
+            }
+        }
+    }
     sim.timings.density += start.elapsed().as_secs_f64();
 
     // Forces and rates, one pass over each fluid particle's neighbours.
@@ -303,6 +354,7 @@ fn rates<K: Kernel, const D: usize>(sim: &mut Simulation<D>, kernel: K) {
     let spiky = ScaledKernel::<Spiky, D>::new(Spiky, model.support_radius);
     let viscosity_kernel = ScaledKernel::<ViscosityKernel, D>::new(ViscosityKernel, model.support_radius);
     let h = model.smoothing_length;
+    let (p, lists, wall) = (&sim.particles, &sim.lists, &sim.wall);
     let (position, velocity, rho, pressure, mass) = (&p.position, &p.velocity, &p.density, &p.pressure, &p.mass);
     let (sound, wall_normal, wall_depth) = (&sim.sound_speed, &sim.wall_normal, &sim.wall_depth);
     let closest = 0.5 * model.spacing;
@@ -433,12 +485,22 @@ impl<const D: usize> Simulation<D> {
     /// Integrates the continuity equation over `dt` with the current velocities
     /// at the current (pre-drift) positions: density is advanced like a
     /// position, from the velocity just kicked, which keeps the scheme symplectic.
+    #[cfg(test)]
     pub(crate) fn advance_density(&mut self, dt: f64) {
+        self.advance_density_with(dt, &mut super::OneRank)
+    }
+
+    /// [`advance_density`](Self::advance_density) of a distributed run: the
+    /// ghosts of the last rates come back with their kicked velocities, in
+    /// the same order, so the lists of the last search hold.
+    pub(crate) fn advance_density_with(&mut self, dt: f64, ranks: &mut dyn Ranks<D>) {
         if self.model.density != DensityMethod::Continuity {
             return;
         }
+        ranks.attach_ghosts(self, false);
         let kernel = self.model.kernel;
         kernel.visit(Pass::DensityRates(self));
+        ranks.detach_ghosts(self);
         let start = Instant::now();
         let p = &mut self.particles;
         p.density.par_iter_mut().zip(&self.density_rate).zip(&self.wall).for_each(|((rho, rate), w)| {
@@ -464,11 +526,18 @@ impl<const D: usize> Simulation<D> {
         }
     }
 
+    /// Rebuilds the search for the current positions, in id order (a
+    /// particle's neighbours come in an order that does not depend on how the
+    /// particles are stored, or on which rank holds them).
+    pub(crate) fn update_search(&mut self) -> Result<(), crate::neighbours::SearchError> {
+        self.search.update_in_id_order(&self.particles.position, &self.particles.id, self.whole)
+    }
+
     /// Rebuilds the neighbour lists for the current positions (after a reordering).
     pub(crate) fn refresh_lists(&mut self) -> Result<(), SimulationError> {
         let start = Instant::now();
-        self.search.update(&self.particles.position)?;
-        self.search.fill_lists_except(&mut self.lists, &self.wall);
+        self.update_search()?;
+        self.fill_fluid_lists();
         self.timings.search += start.elapsed().as_secs_f64();
         Ok(())
     }

@@ -43,7 +43,7 @@ impl<const D: usize> Simulation<D> {
             domain,
             reach.min(0.999 * domain.max_radius()),
         )?;
-        search.update(&self.particles.position)?;
+        search.update_in_id_order(&self.particles.position, &self.particles.id, None)?;
         let p = &self.particles;
         let new: Vec<(f64, Vector<D>)> = nodes
             .par_iter()

@@ -130,16 +130,13 @@ pub(crate) struct Scratch<const D: usize> {
     pairs: PairTable<D>,
 }
 
-/// The mean of `max(r, 0)` over the fluid, summed in a fixed order.
+/// The mean of `max(r, 0)` over the fluid, its sum exact (the same bits
+/// whatever the order of the terms).
 fn mean_compression(residual: &[f64], wall: &[bool]) -> f64 {
-    const CHUNK: usize = 4096;
-    let parts: Vec<(f64, usize)> = residual
-        .par_chunks(CHUNK)
-        .zip(wall.par_chunks(CHUNK))
-        .map(|(r, w)| r.iter().zip(w).filter(|(_, w)| !**w).fold((0.0, 0), |(s, n), (r, _)| (s + r.max(0.0), n + 1)))
-        .collect();
-    let (sum, count) = parts.iter().fold((0.0, 0), |(s, n), &(a, b)| (s + a, n + b));
-    if count == 0 { 0.0 } else { sum / count as f64 }
+    let fluid = || residual.par_iter().zip(wall).filter(|(_, w)| !**w);
+    let count = fluid().count();
+    let sum = crate::comm::par_exact_sum(fluid().map(|(r, _)| r.max(0.0)));
+    if count == 0 { 0.0 } else { sum.value() / count as f64 }
 }
 
 /// The method's iteration, for the density solve.
@@ -314,7 +311,7 @@ impl<const D: usize> Simulation<D> {
     /// from the last solve's `k`.
     pub(crate) fn incompressible_rates(&mut self) -> Result<(), SimulationError> {
         let start = Instant::now();
-        self.search.update(&self.particles.position).map_err(|e| self.search_error(e))?;
+        self.update_search().map_err(|e| self.search_error(e))?;
         self.search.fill_lists_except(&mut self.lists, &self.wall);
         self.timings.search += start.elapsed().as_secs_f64();
         let kernel = self.model.kernel;
@@ -415,7 +412,7 @@ impl<const D: usize> Simulation<D> {
         if !self.rates_current {
             self.incompressible_rates()?;
         }
-        let dt = self.next_dt(end_time)?;
+        let dt = self.next_dt(end_time, &super::OneRank)?;
         let method = self.model.solver;
         let settings = self.model.solve;
         self.solve_stats.divergence_iterations = 0;
