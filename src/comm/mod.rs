@@ -18,18 +18,22 @@
 //! called by every rank in the same order, from one thread per rank.
 
 mod exact_sum;
+#[cfg(feature = "mpi")]
+mod mpi;
 mod serial;
 mod threads;
 pub mod wire;
 
 pub use exact_sum::{ExactSum, LIMBS, par_exact_sum};
+#[cfg(feature = "mpi")]
+pub use mpi::Mpi;
 pub use serial::Serial;
 pub use threads::Threads;
 use wire::{decode, encode};
 
 /// The operations ranks need of each other. Implementors provide the first
 /// three; the rest are built on them and may be overridden with native ones.
-pub trait Communicator: Sync {
+pub trait Communicator {
     /// This rank, `0..size()`.
     fn rank(&self) -> usize;
 
