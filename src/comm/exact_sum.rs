@@ -33,7 +33,8 @@ const LOWEST: i32 = -1074;
 /// magnitude, so `i64` limbs cannot overflow before 2^30 of them.
 const TERMS_BETWEEN_CARRIES: u32 = 1 << 30;
 
-/// An exact sum of doubles (see the [module documentation](self)).
+/// An exact sum of doubles: every term is added exactly into fixed-point
+/// limbs, so any order or grouping of the same terms gives the same sum.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct ExactSum {
     /// Signed limbs, limb `k` worth `2^(32k − 1074)`; not carried.
