@@ -91,26 +91,19 @@ pub fn pack<const D: usize>(set: &impl PerParticle<D>, indices: &[usize]) -> Vec
 /// Appends the particles of a message from [`pack`] (of a set with the same
 /// registry); returns how many.
 pub fn unpack<const D: usize>(set: &mut impl PerParticle<D>, message: &[u8]) -> usize {
-    fn take<T: Wire>(field: &mut Vec<T>, message: &[u8], at: &mut usize, n: usize) {
-        let bytes = &message[*at..*at + n * T::SIZE];
-        field.extend(decode::<T>(bytes));
-        *at += n * T::SIZE;
-    }
     if message.is_empty() {
         return 0;
     }
-    let n = decode::<u64>(&message[..8])[0] as usize;
-    let mut at = 8;
+    let (at, n) = (set.len(), decode::<u64>(&message[..8])[0] as usize);
     for field in set.fields_mut() {
         match field {
-            FieldMut::Vector(f) => take(f, message, &mut at, n),
-            FieldMut::Scalar(f) => take(f, message, &mut at, n),
-            FieldMut::Integer(f) => take(f, message, &mut at, n),
-            FieldMut::Flag(f) => take(f, message, &mut at, n),
+            FieldMut::Vector(f) => f.resize(at + n, Vector::zeros()),
+            FieldMut::Scalar(f) => f.resize(at + n, 0.0),
+            FieldMut::Integer(f) => f.resize(at + n, 0),
+            FieldMut::Flag(f) => f.resize(at + n, false),
         }
     }
-    assert_eq!(at, message.len(), "a message of another registry");
-    n
+    unpack_at(set, at, message)
 }
 
 /// Overwrites particles `at, at + 1, …` with those of a message from

@@ -110,15 +110,12 @@ impl Halo {
         by_rank.into_iter().enumerate().filter(|(_, v)| !v.is_empty()).collect()
     }
 
-    /// Sends this rank's ghosts and appends the ghosts it receives to `ghosts`,
-    /// by source rank; returns how many arrived.
-    pub fn exchange<const D: usize, S: PerParticle<D>>(
-        &self,
-        comm: &impl Communicator,
-        set: &S,
-        ghosts: &mut S,
-    ) -> usize {
+    /// Sends this rank's particles to the ranks that hold them as ghosts and
+    /// returns the messages of the particles it holds as ghosts, by source
+    /// rank (for [`unpack`](crate::fields::unpack), or
+    /// [`unpack_at`](crate::fields::unpack_at) to refresh ghosts in place).
+    pub fn receive<const D: usize>(&self, comm: &impl Communicator, set: &impl PerParticle<D>) -> Vec<Vec<u8>> {
         let send = self.send.iter().map(|(r, indices)| (*r, pack(set, indices))).collect();
-        comm.exchange(send, &self.receive_from).iter().map(|m| unpack(ghosts, m)).sum()
+        comm.exchange(send, &self.receive_from)
     }
 }

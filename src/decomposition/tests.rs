@@ -55,7 +55,9 @@ fn check_distributed<const D: usize>(domain: Domain<D>, all: Points<D>, reach: f
             migrate(comm, &grid, &partition, &mut set);
             let halo = Halo::new(comm, &grid, &partition, &set, reach);
             let mut ghosts = Points::<D>::default();
-            halo.exchange(comm, &set, &mut ghosts);
+            for message in halo.receive(comm, &set) {
+                crate::fields::unpack(&mut ghosts, &message);
+            }
             // Every owned particle: its neighbours among owned and ghosts are
             // the global ones.
             let owned = set.len();

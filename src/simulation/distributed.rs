@@ -79,14 +79,6 @@ struct Link<'c, C: Communicator, const D: usize> {
     owned: usize,
 }
 
-impl<C: Communicator, const D: usize> Link<'_, C, D> {
-    /// The owners' state of this rank's ghosts, as they send it.
-    fn receive(&self, sim: &Simulation<D>) -> Vec<Vec<u8>> {
-        let send = self.halo.send.iter().map(|(r, indices)| (*r, fields::pack(sim, indices))).collect();
-        self.comm.exchange(send, &self.halo.receive_from)
-    }
-}
-
 impl<C: Communicator, const D: usize> Ranks<D> for Link<'_, C, D> {
     fn distributed(&self) -> bool {
         true
@@ -100,7 +92,7 @@ impl<C: Communicator, const D: usize> Ranks<D> for Link<'_, C, D> {
         }
         self.owned = sim.particles.len();
         let mut ghosts = 0;
-        for message in self.receive(sim) {
+        for message in self.halo.receive(self.comm, sim) {
             ghosts += fields::unpack(sim, &message);
         }
         sim.ghosts = ghosts;
@@ -108,7 +100,7 @@ impl<C: Communicator, const D: usize> Ranks<D> for Link<'_, C, D> {
 
     fn share(&mut self, sim: &mut Simulation<D>) {
         let mut at = self.owned;
-        for message in self.receive(sim) {
+        for message in self.halo.receive(self.comm, sim) {
             at += fields::unpack_at(sim, at, &message);
         }
     }
