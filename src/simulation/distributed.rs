@@ -12,9 +12,11 @@
 //! as in the serial run.
 
 use super::{Simulation, SimulationError, StepReport};
+use crate::comm::wire::{decode, encode};
 use crate::comm::{Communicator, ExactSum, par_exact_sum};
 use crate::decomposition::{Halo, KeyGrid, Partition, balance, cell_costs, migrate, particle_costs};
 use crate::fields::{self, PerParticle};
+use crate::io::checkpoint::RunState;
 use crate::math::Vector;
 use crate::neighbours::Whole;
 use crate::scene::Scene;
@@ -77,6 +79,8 @@ struct Link<'c, C: Communicator, const D: usize> {
     reach: f64,
     /// Owned particles while ghosts are attached.
     owned: usize,
+    /// The imbalance the last rebalance reached, by its own costs.
+    reached: f64,
 }
 
 impl<C: Communicator, const D: usize> Ranks<D> for Link<'_, C, D> {
@@ -157,15 +161,41 @@ impl<'c, C: Communicator, const D: usize> Distributed<'c, C, D> {
     /// whole set, and keeps the particles of its key range, balanced by the
     /// particles' neighbour counts.
     pub fn from_scene(comm: &'c C, scene: &Scene) -> Result<Self, super::BuildError> {
-        let mut sim = Simulation::<D>::from_scene(scene)?;
+        Self::split(comm, Simulation::<D>::from_scene(scene)?)
+    }
+
+    /// This rank's part of a checkpoint's state, written on any number of
+    /// ranks: it continues exactly as the run that wrote it would have.
+    pub fn from_state(comm: &'c C, state: &RunState, scene: &Scene) -> Result<Self, super::BuildError> {
+        let mut run = Self::split(comm, Simulation::<D>::from_state(state, scene)?)?;
+        if comm.rank() != 0 {
+            // The removed particles are listed once, on the first rank.
+            run.sim.removed.clear();
+        }
+        if comm.size() > 1 && run.sim.rates_current {
+            // The lists of the state over this rank's particles and ghosts,
+            // as the run that wrote it had them.
+            let listed = run.sim.relist_with(&mut run.link);
+            listed.map_err(|e| super::BuildError::Checkpoint(e.to_string()))?;
+        }
+        Ok(run)
+    }
+
+    /// Keeps the particles of this rank's key range of the whole set `sim`.
+    fn split(comm: &'c C, mut sim: Simulation<D>) -> Result<Self, super::BuildError> {
+        let reach = sim.model.support_radius;
+        let grid = KeyGrid::new(&sim.domain, reach)?;
+        let halo = Halo { send: Vec::new(), receive_from: Vec::new() };
+        if comm.size() == 1 {
+            let partition = Partition::all_on_first(1);
+            return Ok(Self { sim, link: Link { comm, grid, partition, halo, reach, owned: 0, reached: 1.0 } });
+        }
         if sim.model.solver.is_incompressible() || sim.model.remesh_every > 0 {
             return Err(super::BuildError::NotDistributed(
-                "a distributed run takes the WCSPH solver without remeshing for now: solver.method = \"wcsph\", remesh_every = 0"
+                "a run on several ranks takes the WCSPH solver without remeshing for now: solver.method = \"wcsph\", remeshing.every = 0"
                     .into(),
             ));
         }
-        let reach = sim.model.support_radius;
-        let grid = KeyGrid::new(&sim.domain, reach)?;
         let n = sim.particles.len();
         let active: Vec<bool> = sim.wall.iter().map(|w| !w).collect();
         let costs = particle_costs(&sim.domain, &sim.particles.position, &vec![reach; n], &active)?;
@@ -174,17 +204,89 @@ impl<'c, C: Communicator, const D: usize> Distributed<'c, C, D> {
         let partition = Partition::balanced(&cell_costs(&keys, &costs), comm.size());
         let mine: Vec<usize> = (0..n).filter(|&i| partition.owner(keys[i]) == comm.rank()).collect();
         fields::select(&mut sim, &mine);
-        let halo = Halo { send: Vec::new(), receive_from: Vec::new() };
-        Ok(Self { sim, link: Link { comm, grid, partition, halo, reach, owned: 0 } })
+        Ok(Self { sim, link: Link { comm, grid, partition, halo, reach, owned: 0, reached: 1.0 } })
     }
 
-    /// Advances every rank by one step (collective), up to `end_time` at most.
+    /// The number of ranks.
+    pub fn ranks(&self) -> usize {
+        self.link.comm.size()
+    }
+
+    /// This rank.
+    pub fn rank(&self) -> usize {
+        self.link.comm.rank()
+    }
+
+    /// Advances every rank by one step (collective), up to `end_time` at most;
+    /// the report lists the particles every rank removed, by id.
     ///
     /// Call it from the rank's own thread, never from a worker of the rayon
     /// pool: a collective waits for the other ranks, and a worker that waits
-    /// could hold up the parallel loops those ranks are waiting in.
+    /// could hold up the parallel loops those ranks are waiting in. On one
+    /// rank the step runs on a worker of the pool, as [`Simulation::step`].
     pub fn step(&mut self, end_time: f64) -> Result<StepReport, SimulationError> {
-        self.sim.step_in_pool(end_time, &mut self.link)
+        if self.ranks() == 1 {
+            return self.sim.step(end_time);
+        }
+        let mut report = self.sim.step_in_pool(end_time, &mut self.link)?;
+        let all = self.link.comm.all_gather(encode(&report.removed));
+        report.removed = all.iter().flat_map(|m| decode::<u64>(m)).collect();
+        report.removed.sort_unstable();
+        Ok(report)
+    }
+
+    /// The whole state on the first rank, its particles in id order and the
+    /// removed ids sorted (collective; `None` on the other ranks): the same
+    /// for any number of ranks, what outputs and checkpoints are written from.
+    /// Its neighbour lists are not of its particles: it is for reading.
+    pub fn gather(&self) -> Option<Simulation<D>> {
+        let comm = self.link.comm;
+        let mut whole = if comm.size() == 1 {
+            Some(self.sim.clone())
+        } else {
+            let everyone: Vec<usize> = (0..self.sim.particles.len()).collect();
+            let mut message = encode(&[self.sim.removed.len() as u64]);
+            message.extend(encode(&self.sim.removed));
+            message.extend(fields::pack(&self.sim, &everyone));
+            let mut send = vec![Vec::new(); comm.size()];
+            send[0] = message;
+            let received = comm.all_to_all(send);
+            (comm.rank() == 0).then(|| {
+                let mut whole = self.sim.clone();
+                fields::select(&mut whole, &[]);
+                whole.removed.clear();
+                for message in &received {
+                    let count = decode::<u64>(&message[..8])[0] as usize;
+                    let ids_end = 8 + 8 * count;
+                    whole.removed.extend(decode::<u64>(&message[8..ids_end]));
+                    fields::unpack(&mut whole, &message[ids_end..]);
+                }
+                whole
+            })
+        };
+        if let Some(whole) = whole.as_mut() {
+            let mut order: Vec<usize> = (0..whole.particles.len()).collect();
+            order.sort_unstable_by_key(|&i| whole.particles.id[i]);
+            fields::select(whole, &order);
+            whole.removed.sort_unstable();
+            whole.whole = None;
+        }
+        whole
+    }
+
+    /// Rebalances when the cost imbalance exceeds `threshold` (collective),
+    /// unless the last rebalance could do no better than the imbalance now;
+    /// returns the imbalance it found, and whether it rebalanced.
+    pub fn keep_balanced(&mut self, threshold: f64) -> (f64, bool) {
+        if self.ranks() == 1 {
+            return (1.0, false);
+        }
+        let now = self.imbalance();
+        if now <= threshold || now <= self.link.reached * threshold {
+            return (now, false);
+        }
+        self.rebalance();
+        (now, true)
     }
 
     /// The largest rank cost over the mean, with each particle's cost one
@@ -200,8 +302,9 @@ impl<'c, C: Communicator, const D: usize> Distributed<'c, C, D> {
     /// particles move to their new owners at the next step.
     pub fn rebalance(&mut self) {
         let keys: Vec<u64> = self.sim.particles.position.iter().map(|&x| self.link.grid.key_of(x)).collect();
-        let (partition, _) = balance(self.link.comm, &cell_costs(&keys, &self.costs()));
+        let (partition, costs) = balance(self.link.comm, &cell_costs(&keys, &self.costs()));
         self.link.partition = partition;
+        self.link.reached = crate::decomposition::imbalance(&costs);
     }
 
     /// The splitters: the first key of each rank.
@@ -235,35 +338,29 @@ impl<'c, C: Communicator, const D: usize> Distributed<'c, C, D> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::comm::Threads;
+    use crate::comm::{Serial, Threads};
 
-    /// A state's bits, by id: position, velocity, density, pressure, mass.
-    type Bits = Vec<(u64, Vec<u64>)>;
+    /// The checkpoint bytes of the gathered state (on the first rank).
+    fn checkpoint<C: Communicator, const D: usize>(run: &Distributed<C, D>) -> Option<Vec<u8>> {
+        run.gather().map(|whole| whole.to_state("scene", 0, 1.0).to_bytes())
+    }
 
-    fn bits<const D: usize>(sim: &Simulation<D>) -> Bits {
-        let p = &sim.particles;
-        let mut out: Bits = (0..p.len())
-            .map(|i| {
-                let mut b: Vec<u64> = p.position[i].0.iter().chain(&p.velocity[i].0).map(|x| x.to_bits()).collect();
-                b.extend([p.density[i], p.pressure[i], p.mass[i], sim.time, sim.dt].map(f64::to_bits));
-                b.push(sim.wall[i] as u64);
-                (p.id[i], b)
-            })
-            .collect();
-        out.sort_unstable_by_key(|(id, _)| *id);
-        out
+    fn load(name: &str, overrides: &[&str]) -> Scene {
+        let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+        Scene::load_with(name, &overrides).unwrap().0
     }
 
     /// `steps` steps of the scene in one process, and on each rank count
-    /// (with a repartition every `repartition` steps, if any): the same bits.
+    /// (with a repartition every `repartition` steps, if any): the same
+    /// checkpoint, byte for byte, and the same exact totals on every rank.
     fn check_identity<const D: usize>(name: &str, overrides: &[&str], steps: usize, repartition: Option<usize>) {
-        let overrides: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
-        let (scene, _) = Scene::load_with(name, &overrides).unwrap();
-        let mut serial = Simulation::<D>::from_scene(&scene).unwrap();
+        let scene = load(name, overrides);
+        let mut serial = Distributed::<_, D>::from_scene(&Serial, &scene).unwrap();
         for _ in 0..steps {
             serial.step(f64::INFINITY).unwrap();
         }
-        let expected = bits(&serial);
+        let expected = checkpoint(&serial).unwrap();
+        let d = serial.sim.diagnostics();
         for ranks in [1, 2, 3, 4, 7] {
             let parts = Threads::run(ranks, |comm| {
                 let mut run = Distributed::<_, D>::from_scene(comm, &scene).unwrap();
@@ -273,16 +370,14 @@ mod tests {
                         run.rebalance();
                     }
                 }
-                (bits(&run.sim), run.sim.particles.len(), run.totals())
+                (checkpoint(&run), run.sim.particles.len(), run.totals())
             });
-            let mut merged: Bits = parts.iter().flat_map(|(b, _, _)| b.clone()).collect();
-            merged.sort_unstable_by_key(|(id, _)| *id);
-            assert_eq!(merged.len(), expected.len(), "{name} on {ranks} ranks: particles lost or repeated");
-            for (a, b) in merged.iter().zip(&expected) {
-                assert_eq!(a, b, "{name} on {ranks} ranks: particle {} differs from the serial run", a.0);
-            }
+            assert!(
+                parts[0].0.as_ref() == Some(&expected),
+                "{name} on {ranks} ranks: the state differs from one process's"
+            );
+            assert!(parts[1..].iter().all(|p| p.0.is_none()), "the state is gathered on the first rank only");
             // Exact totals: the same on every rank, and the serial diagnostics'.
-            let d = serial.diagnostics();
             for (_, _, (kinetic, potential, momentum)) in &parts {
                 assert_eq!(kinetic.to_bits(), d.kinetic_energy.to_bits());
                 assert_eq!(potential.to_bits(), d.potential_energy.to_bits());
@@ -309,5 +404,89 @@ mod tests {
         // Migration stress: a dam break whose column falls through several
         // ranks' ranges, repartitioned every 5 steps.
         check_identity::<2>("dam-break-2d", &["particles.spacing=0.008"], 60, Some(5));
+    }
+
+    #[test]
+    fn a_checkpoint_of_three_ranks_continues_on_two_and_on_one() {
+        let scene = load("dam-break-2d", &["particles.spacing=0.008"]);
+        let (first, then) = (20, 20);
+        let mut serial = Distributed::<_, 2>::from_scene(&Serial, &scene).unwrap();
+        for _ in 0..first + then {
+            serial.step(f64::INFINITY).unwrap();
+        }
+        let expected = checkpoint(&serial).unwrap();
+        let written = Threads::run(3, |comm| {
+            let mut run = Distributed::<_, 2>::from_scene(comm, &scene).unwrap();
+            for _ in 0..first {
+                run.step(f64::INFINITY).unwrap();
+            }
+            checkpoint(&run)
+        });
+        let state = RunState::from_bytes(written[0].as_ref().unwrap(), "three ranks").unwrap();
+        assert!(state.rates_current, "the rates of the state travel with it");
+        for ranks in [2, 1] {
+            let end = Threads::run(ranks, |comm| {
+                let mut run = Distributed::<_, 2>::from_state(comm, &state, &scene).unwrap();
+                for _ in 0..then {
+                    run.step(f64::INFINITY).unwrap();
+                }
+                checkpoint(&run)
+            });
+            assert!(
+                end[0].as_ref() == Some(&expected),
+                "restarted on {ranks} ranks: not the bytes of the run that went on"
+            );
+        }
+    }
+
+    #[test]
+    fn the_removed_are_listed_once_whatever_the_ranks() {
+        // A block thrown down through the open floor of its box.
+        let text = r#"
+            dimension = 2
+            end_time = 1.0
+            gravity = [0.0, -9.81]
+            [particles]
+            spacing = 0.01
+            support_ratio = 3.0
+            kernel = "wendland-c2"
+            rest_density = 1000.0
+            [domain]
+            min = [0.0, 0.0]
+            max = [0.3, 0.3]
+            [[fluid]]
+            min = [0.05, 0.0]
+            max = [0.25, 0.15]
+            velocity = { type = "uniform", value = [0.3, -2.0] }
+            [equation_of_state]
+            type = "tait"
+            max_speed = 5.0
+            [density]
+            method = "continuity"
+        "#;
+        let scene = Scene::parse(text, "thrown block").unwrap();
+        let steps = 150;
+        let mut serial = Distributed::<_, 2>::from_scene(&Serial, &scene).unwrap();
+        let mut removed = Vec::new();
+        for _ in 0..steps {
+            removed.extend(serial.step(f64::INFINITY).unwrap().removed);
+        }
+        assert!(!removed.is_empty(), "the test needs particles that leave");
+        removed.sort_unstable();
+        let expected = checkpoint(&serial).unwrap();
+        let parts = Threads::run(3, |comm| {
+            let mut run = Distributed::<_, 2>::from_scene(comm, &scene).unwrap();
+            let mut removed = Vec::new();
+            for _ in 0..steps {
+                removed.extend(run.step(f64::INFINITY).unwrap().removed);
+            }
+            (checkpoint(&run), removed)
+        });
+        assert!(parts[0].0.as_ref() == Some(&expected), "the state with removals differs on 3 ranks");
+        for (_, seen) in &parts {
+            let mut seen = seen.clone();
+            seen.sort_unstable();
+            assert_eq!(seen, removed, "every rank reports every removal");
+        }
     }
 }

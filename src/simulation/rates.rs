@@ -29,6 +29,27 @@ impl<const D: usize> Simulation<D> {
     /// before the search, the owners' densities and wall states reach the
     /// ghosts between the passes, and the ghosts leave at the end.
     pub(crate) fn compute_rates_with(&mut self, ranks: &mut dyn Ranks<D>) -> Result<(), SimulationError> {
+        self.attach_and_list(ranks)?;
+        let kernel = self.model.kernel;
+        kernel.visit(Pass::Rates(self, ranks));
+        ranks.detach_ghosts(self);
+        self.rates_current = true;
+        Ok(())
+    }
+
+    /// The neighbour lists of the current state over the owned particles and
+    /// the ghosts (which leave again, to come back in the same order with the
+    /// next rates): what a run restarted on several ranks needs before its
+    /// first step, which may begin from the rates of the checkpoint.
+    pub(crate) fn relist_with(&mut self, ranks: &mut dyn Ranks<D>) -> Result<(), SimulationError> {
+        self.attach_and_list(ranks)?;
+        ranks.detach_ghosts(self);
+        Ok(())
+    }
+
+    /// Sends the particles to their owners, attaches the ghosts and fills
+    /// the lists of the owned fluid (the ghosts stay unless it fails).
+    fn attach_and_list(&mut self, ranks: &mut dyn Ranks<D>) -> Result<(), SimulationError> {
         let start = Instant::now();
         ranks.attach_ghosts(self, true);
         let searched = self.update_search().map_err(|e| self.search_error(e));
@@ -39,10 +60,6 @@ impl<const D: usize> Simulation<D> {
         searched?;
         self.fill_fluid_lists();
         self.timings.search += start.elapsed().as_secs_f64();
-        let kernel = self.model.kernel;
-        kernel.visit(Pass::Rates(self, ranks));
-        ranks.detach_ghosts(self);
-        self.rates_current = true;
         Ok(())
     }
 
