@@ -14,6 +14,7 @@ fn main() -> ExitCode {
     };
     match cli::run(args) {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if cli::reported_elsewhere(&e) => ExitCode::from(2),
         Err(e) => {
             eprintln!("error: {}", cli::one_line(&e));
             ExitCode::from(2)

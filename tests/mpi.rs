@@ -1,7 +1,10 @@
 //! Distributed runs through MPI (cargo feature `mpi`): `mpirun -n P` ranks of
 //! this test give the serial run's bits. The test launches itself under
-//! `mpirun`; each launched copy runs one rank (`rank_main`).
+//! `mpirun`; each launched copy runs one rank (`rank_main`). And `mpirun -n P
+//! sph run` writes the files of the serial run, and restarts across rank counts.
 #![cfg(feature = "mpi")]
+
+mod common;
 
 use sph::comm::{Communicator, Mpi};
 use sph::scene::Scene;
@@ -92,4 +95,43 @@ fn mpi_ranks_give_the_serial_bits() {
         let found = std::fs::read_to_string(&output).unwrap();
         assert!(found == expected, "mpirun -n {ranks}: the end state differs from the serial run's");
     }
+}
+
+/// `mpirun -n P sph run ARGS` into `dir`, under a timeout; its result files.
+fn mpirun_sph(ranks: usize, dir: &std::path::Path, args: &[&str]) -> Vec<(String, Vec<u8>)> {
+    let status = Command::new("timeout")
+        .args(["300", "mpirun", "--allow-run-as-root", "--oversubscribe", "-n", &ranks.to_string()])
+        .arg(env!("CARGO_BIN_EXE_sph"))
+        .arg("run")
+        .args(args)
+        .args(["--out", dir.to_str().unwrap()])
+        .stdout(std::process::Stdio::null())
+        .status()
+        .expect("mpirun runs");
+    assert!(status.success(), "mpirun -n {ranks} sph run {}: {status}", args.join(" "));
+    common::results(dir)
+}
+
+#[test]
+fn mpirun_sph_run_writes_the_serial_files_and_restarts_on_other_counts() {
+    if std::env::var(CHILD).is_ok() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let d = |name: &str| dir.path().join(name);
+    let expected = common::run_into(&d("serial"), &common::DAM_BREAK);
+    for ranks in [1, 2, 3, 4] {
+        let found = mpirun_sph(ranks, &d(&format!("mpi-{ranks}")), &common::DAM_BREAK);
+        common::assert_same_files(&found, &expected, &format!("mpirun -n {ranks} sph run"));
+    }
+    // 3 ranks' checkpoint continues on 2 as the serial one does in one process.
+    let restart = |from: &str| {
+        let checkpoint = d(from).join("checkpoint.bin");
+        [checkpoint.to_str().unwrap().to_string(), "0.008".to_string()]
+    };
+    let [serial_checkpoint, end] = restart("serial");
+    let expected = common::run_into(&d("serial-then"), &["--restart", &serial_checkpoint, "--end-time", &end]);
+    let [checkpoint, end] = restart("mpi-3");
+    let found = mpirun_sph(2, &d("mpi-3-then-2"), &["--restart", &checkpoint, "--end-time", &end]);
+    common::assert_same_files(&found, &expected, "3 MPI ranks, then 2");
 }

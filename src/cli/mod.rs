@@ -6,6 +6,7 @@ mod density;
 mod figures;
 mod gas_run;
 mod progress;
+mod ranks;
 mod run;
 mod signals;
 
@@ -46,9 +47,20 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     }
     pool.build_global()?;
     signals::install();
-    // The command runs on a worker of the pool: its parallel loops then start
-    // from a worker, and the caller is not put to sleep and woken for each.
-    rayon::scope(|_| dispatch(cli.command))
+    match cli.command {
+        // A run stays on this thread, which MPI calls must come from; its
+        // steps go to a worker of the pool (on one rank).
+        Command::Run(args) => run::run(args),
+        // Other commands run on a worker of the pool: their parallel loops then
+        // start from a worker, and the caller is not put to sleep and woken for each.
+        command => rayon::scope(|_| dispatch(command)),
+    }
+}
+
+/// Whether an error is one another rank reports (the process ends with exit
+/// code 2 without repeating it).
+pub fn reported_elsewhere(e: &anyhow::Error) -> bool {
+    e.is::<ranks::Reported>()
 }
 
 /// Runs one command.

@@ -2,15 +2,17 @@
 //! and restarts; `sph scenes`: the built-in scenes.
 
 use super::figures::{RunFigures, time_split};
+use super::ranks::{self, Reported, together};
 use super::{positive, progress, signals};
 use anyhow::{Context, bail};
+use sph::comm::Communicator;
 use sph::io::checkpoint::RunState;
 use sph::io::run_folder::{Claim, RunFolder, Status, clean_path, safe_folder_name};
 use sph::io::vtk::{self, Field};
 use sph::io::{csv as particle_csv, push_f64, text as particle_text};
 use sph::plot::{ColourPlot, colour_plot};
 use sph::scene::{BUILT_IN, FrameColour, GasScene, Scene, SceneError, is_gas_scene, load_text, load_text_with};
-use sph::simulation::{Diagnostics, Simulation};
+use sph::simulation::{Diagnostics, Distributed, Simulation};
 use sph::studies::dam_break::{FloorLayer, FrontTracker, clinging};
 use sph::studies::{hydrostatic, poiseuille, taylor_green};
 use std::path::{Path, PathBuf};
@@ -38,6 +40,20 @@ pub struct Args {
     /// Override a scene key by its TOML path, e.g. `--set solver.method=dfsph` (repeatable; not with --restart)
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// Split the run over P ranks inside this process (threads), as MPI splits it over processes: the same files, for checking a decomposition without MPI
+    #[arg(long, value_parser = rank_count, value_name = "P")]
+    ranks: Option<usize>,
+}
+
+/// The most ranks `--ranks` runs in one process.
+const MAX_IN_PROCESS_RANKS: usize = 64;
+
+/// Parses `--ranks`: a whole number from 1 to [`MAX_IN_PROCESS_RANKS`].
+fn rank_count(s: &str) -> Result<usize, String> {
+    match s.parse::<usize>() {
+        Ok(p) if (1..=MAX_IN_PROCESS_RANKS).contains(&p) => Ok(p),
+        _ => Err(format!("`{s}` is not a whole number from 1 to {MAX_IN_PROCESS_RANKS}")),
+    }
 }
 
 /// Runs `sph scenes`.
@@ -49,48 +65,67 @@ pub fn scenes() {
     println!("run one with `sph run NAME`, or `sph run FILE.toml` for your own");
 }
 
-/// Runs `sph run`.
+/// Runs `sph run`, on every rank of the run.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let state = match &args.restart {
-        Some(path) => Some(RunState::read(path)?),
-        None => None,
-    };
-    let gas = match (&state, &args.scene) {
+    ranks::with_ranks(args.ranks, |comm| run_on(&args, comm))
+}
+
+/// A run resolved from its flags: the scene, its text and label, where it goes.
+enum Resolved {
+    Gas(Box<GasScene>, String, String, Plan),
+    Liquid(Box<Scene>, String, String, Plan),
+}
+
+/// The scene, checkpoint and run directory of the flags.
+fn prepare(args: &Args, state: &Option<RunState>, comm: &dyn Communicator) -> anyhow::Result<Resolved> {
+    let gas = match (state, &args.scene) {
         (Some(s), _) => is_gas_scene(&s.scene),
         (None, Some(name)) => load_text(name).is_ok_and(|(text, _)| is_gas_scene(&text)),
         (None, None) => false,
     };
     if gas {
-        let (scene, text, label) = resolve(&args, &state, GasScene::parse, |s, f| s.name_or(f).to_string())?;
-        let plan = plan(&args, &state, scene.end_time, scene.output.interval, &label)?;
-        let job = Job {
-            text: &text,
-            label: &label,
-            dir: &plan.out,
-            end_time: plan.end_time,
-            claim: plan.claim,
-            restart: args.restart.as_deref(),
-        };
-        return super::gas_run::run(&scene, job, state);
+        if comm.size() > 1 {
+            bail!("gas scenes run on one rank for now: run it without mpirun or --ranks");
+        }
+        let (scene, text, label) = resolve(args, state, GasScene::parse, |s, f| s.name_or(f).to_string())?;
+        let plan = plan(args, state, scene.end_time, scene.output.interval, &label)?;
+        return Ok(Resolved::Gas(Box::new(scene), text, label, plan));
     }
-    let (scene, text, label) = resolve(&args, &state, Scene::parse, |s, f| s.name_or(f).to_string())?;
-    let plan = plan(&args, &state, scene.end_time, scene.output.interval, &label)?;
-    for w in &scene.warnings {
-        eprintln!("warning: {w}");
-    }
-    let job = Job {
-        text: &text,
-        label: &label,
-        dir: &plan.out,
-        end_time: plan.end_time,
-        claim: plan.claim,
-        restart: args.restart.as_deref(),
+    let (scene, text, label) = resolve(args, state, Scene::parse, |s, f| s.name_or(f).to_string())?;
+    let plan = plan(args, state, scene.end_time, scene.output.interval, &label)?;
+    Ok(Resolved::Liquid(Box::new(scene), text, label, plan))
+}
+
+/// `sph run` on one rank of `comm`.
+fn run_on(args: &Args, comm: &dyn Communicator) -> anyhow::Result<()> {
+    let read = match &args.restart {
+        Some(path) => RunState::read(path).map(Some).map_err(anyhow::Error::from),
+        None => Ok(None),
     };
-    match scene.dimension {
-        1 => run_in::<1>(&scene, job, state),
-        2 => run_in::<2>(&scene, job, state),
-        3 => run_in::<3>(&scene, job, state),
-        d => bail!("dimension {d}: expected 1, 2 or 3"),
+    let state = together(comm, read)?;
+    let resolved = together(comm, prepare(args, &state, comm))?;
+    fn job<'a>(text: &'a str, label: &'a str, plan: &'a Plan, restart: Option<&'a Path>) -> Job<'a> {
+        Job { text, label, dir: &plan.out, end_time: plan.end_time, claim: plan.claim, restart }
+    }
+    let restart = args.restart.as_deref();
+    match &resolved {
+        Resolved::Gas(scene, text, label, plan) => {
+            rayon::scope(|_| super::gas_run::run(scene, job(text, label, plan, restart), state))
+        }
+        Resolved::Liquid(scene, text, label, plan) => {
+            if comm.rank() == 0 {
+                for w in &scene.warnings {
+                    eprintln!("warning: {w}");
+                }
+            }
+            let job = job(text, label, plan, restart);
+            match scene.dimension {
+                1 => run_in::<1>(scene, job, state, comm),
+                2 => run_in::<2>(scene, job, state, comm),
+                3 => run_in::<3>(scene, job, state, comm),
+                d => bail!("dimension {d}: expected 1, 2 or 3"),
+            }
+        }
     }
 }
 
@@ -444,17 +479,197 @@ fn fluid_xz<const D: usize>(sim: &Simulation<D>) -> impl Iterator<Item = (f64, f
     (0..p.len()).filter(|&i| !sim.wall[i]).map(|i| (p.position[i][0], p.position[i][D - 1]))
 }
 
-fn run_in<const D: usize>(scene: &Scene, job: Job, state: Option<RunState>) -> anyhow::Result<()> {
+/// The imbalance of the ranks' costs past which they are rebalanced (SWIFT's 5%).
+const REBALANCE_ABOVE: f64 = 1.05;
+
+/// A failed step: the first rank says why; the others end without a word.
+fn stopped(comm: &dyn Communicator, why: String) -> anyhow::Error {
+    if comm.rank() == 0 { anyhow::anyhow!(why) } else { Reported.into() }
+}
+
+/// Whether a signal asked any rank to stop (collective).
+fn stop_requested(comm: &dyn Communicator) -> bool {
+    let mut flag = [if signals::stop_requested() { 1.0 } else { 0.0 }];
+    if comm.size() > 1 {
+        comm.all_reduce_max_f64(&mut flag);
+    }
+    flag[0] > 0.0
+}
+
+/// `sph run` of a liquid scene on one rank: every rank steps its part, the
+/// first gathers the whole state for every frame and checkpoint (in id order,
+/// the same files for any number of ranks), writes them and prints.
+fn run_in<const D: usize>(
+    scene: &Scene,
+    job: Job,
+    state: Option<RunState>,
+    comm: &dyn Communicator,
+) -> anyhow::Result<()> {
     let Job { text, label, dir, end_time, claim, restart } = job;
+    let lead = comm.rank() == 0;
     let restart_time = state.as_ref().map(|s| s.time);
     let setup = Instant::now();
-    let (mut sim, mut next_frame) = match &state {
-        Some(s) => (Simulation::<D>::from_state(s, scene)?, s.next_frame),
-        None => (Simulation::<D>::from_scene(scene)?, 0),
+    let built = match &state {
+        Some(s) => Distributed::<_, D>::from_state(&comm, s, scene).map(|run| (run, s.next_frame)),
+        None => Distributed::<_, D>::from_scene(&comm, scene).map(|run| (run, 0)),
     };
-    // The front is measured from where the fluid started, before any restart.
-    let start_state = if restart_time.is_some() { Some(Simulation::<D>::from_scene(scene)?) } else { None };
+    let (mut run, mut next_frame) = together(comm, built.map_err(anyhow::Error::from))?;
     let checkpoint = dir.join(CHECKPOINT);
+    let start = run.gather();
+    // The first rank claims the run directory; the front is measured from
+    // where the fluid started, before any restart.
+    let opened = match &start {
+        Some(whole) => open_output(scene, dir, label, claim, text, &checkpoint, whole, restart_time).map(Some),
+        None => Ok(None),
+    };
+    let mut output = together(comm, opened)?;
+    // The last checkpoint this run can vouch for: the one it continues, then its own.
+    let mut last_checkpoint = restart.filter(|&r| clean_path(r) == clean_path(&checkpoint)).and(restart_time);
+    if let Some(whole) = &start {
+        let ranks = if run.ranks() > 1 { format!(" on {} ranks", run.ranks()) } else { String::new() };
+        println!(
+            "sph run {label}: {D}D, {} fluid and {} wall particles, dx = {} m, H = {} m, {} kernel, c0 = {} m/s, to t = {end_time} s{ranks}, into {}",
+            whole.fluid_count(),
+            whole.wall_count(),
+            whole.model.spacing,
+            whole.model.support_radius,
+            whole.model.kernel,
+            significant(whole.model.eos.reference_sound_speed()),
+            dir.display()
+        );
+        if let Some(t) = restart_time {
+            println!("continuing from t = {t} s, step {}", whole.step);
+        }
+    }
+    drop(start);
+    let interval = scene.output.interval;
+    let checkpoint_every = scene.output.checkpoint_every;
+    // Gathers the state and writes the checkpoint (collective).
+    let write_checkpoint = |output: &mut Option<Output<D>>, run: &Distributed<_, D>, next_frame: u64| {
+        let whole = run.gather();
+        let written = match (output.as_mut(), whole) {
+            (Some(output), Some(whole)) => {
+                output.folder.record(&[CHECKPOINT]).map_err(anyhow::Error::from).and_then(|path| {
+                    whole.to_state(text, next_frame, end_time).write(&path).map_err(anyhow::Error::from)
+                })
+            }
+            _ => Ok(()),
+        };
+        together(comm, written)
+    };
+    // Gathers the state and writes frame `k` (collective).
+    let write_frame = |output: &mut Option<Output<D>>, run: &Distributed<_, D>, k: u64| {
+        let whole = run.gather();
+        let written = match (output.as_mut(), whole) {
+            (Some(output), Some(whole)) => output.frame(&whole, k),
+            _ => Ok(()),
+        };
+        together(comm, written)
+    };
+    let setup_s = setup.elapsed().as_secs_f64();
+    let bar = if lead {
+        progress::bar((end_time * 1e6).round() as u64, "µs simulated")
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let started = Instant::now();
+    let start_time = run.sim.time;
+    let start_step = run.sim.step;
+    if run.sim.time <= 0.0 && next_frame == 0 {
+        write_frame(&mut output, &run, 0)?;
+        next_frame = 1;
+    }
+    let mut removed = 0usize;
+    while run.sim.time < end_time * (1.0 - 1e-12) {
+        let report = match run.step(end_time) {
+            Ok(r) => r,
+            Err(e) => {
+                bar.finish_and_clear();
+                let kept = match last_checkpoint {
+                    Some(t) => format!("; the last good checkpoint is {} (t = {t} s)", checkpoint.display()),
+                    None => String::new(),
+                };
+                return Err(stopped(comm, format!("the run stopped: {e}{kept}")));
+            }
+        };
+        let sim = &run.sim;
+        if !report.removed.is_empty() {
+            removed += report.removed.len();
+            let shown: Vec<String> = report.removed.iter().take(8).map(u64::to_string).collect();
+            if lead {
+                bar.suspend(|| {
+                    eprintln!(
+                        "warning: t = {:.6} s: {} fluid particle(s) left the domain and were removed (ids {}{})",
+                        sim.time,
+                        report.removed.len(),
+                        shown.join(", "),
+                        if report.removed.len() > 8 { ", …" } else { "" }
+                    )
+                });
+            }
+        }
+        let steps = sim.step - start_step;
+        if sim.time >= next_frame as f64 * interval * (1.0 - 1e-9) || sim.time >= end_time * (1.0 - 1e-12) {
+            write_frame(&mut output, &run, next_frame)?;
+            next_frame += 1;
+        }
+        if checkpoint_every > 0 && steps.is_multiple_of(checkpoint_every) {
+            write_checkpoint(&mut output, &run, next_frame)?;
+            last_checkpoint = Some(run.sim.time);
+        }
+        if stop_requested(comm) {
+            bar.finish_and_clear();
+            write_checkpoint(&mut output, &run, next_frame)?;
+            let finished = output.map_or(Ok(()), |o| o.folder.finish(Status::Interrupted));
+            together(comm, finished.map_err(anyhow::Error::from))?;
+            return Err(stopped(
+                comm,
+                format!(
+                    "interrupted at t = {} s, step {}: checkpoint written to {}; continue with `sph run --restart {}`",
+                    run.sim.time,
+                    run.sim.step,
+                    checkpoint.display(),
+                    checkpoint.display()
+                ),
+            ));
+        }
+        run.keep_balanced(REBALANCE_ABOVE);
+        bar.set_position((run.sim.time * 1e6).round() as u64);
+        if steps.is_multiple_of(20) {
+            let rate = steps as f64 / started.elapsed().as_secs_f64().max(1e-9);
+            bar.set_message(format!("t = {:.5} s, {rate:.0} steps/s", run.sim.time));
+        }
+    }
+    bar.finish_and_clear();
+    write_checkpoint(&mut output, &run, next_frame)?;
+    let wall_time = started.elapsed().as_secs_f64();
+    let steps = run.sim.step - start_step;
+    let whole = run.gather();
+    let finished = match (output, whole) {
+        (Some(output), Some(whole)) => {
+            let run = Finished { label, steps, start_time, wall_time, setup_s, removed, ranks: run.ranks() };
+            finish(scene, output, &whole, run)
+        }
+        _ => Ok(()),
+    };
+    together(comm, finished)
+}
+
+/// Claims the run directory and opens the output of `whole`, the gathered
+/// initial (or restarted) state; the front of a restarted dam break is
+/// measured from the scene's initial state.
+#[allow(clippy::too_many_arguments)]
+fn open_output<'a, const D: usize>(
+    scene: &'a Scene,
+    dir: &Path,
+    label: &str,
+    claim: Claim,
+    text: &str,
+    checkpoint: &Path,
+    whole: &Simulation<D>,
+    restart_time: Option<f64>,
+) -> anyhow::Result<Output<'a, D>> {
+    let start_state = if restart_time.is_some() { Some(Simulation::<D>::from_scene(scene)?) } else { None };
     let hint = format!("sph run --restart {}", checkpoint.display());
     let mut folder = RunFolder::claim(dir, "run", Some(label), claim, checkpoint.exists().then_some(hint))
         .with_context(|| format!("run directory {}", dir.display()))?;
@@ -463,100 +678,39 @@ fn run_in<const D: usize>(scene: &Scene, job: Job, state: Option<RunState>) -> a
     }
     let continuing = claim == Claim::Continue;
     let mut output =
-        Output::new(folder, scene, start_state.as_ref().unwrap_or(&sim), restart_time.filter(|_| continuing));
+        Output::new(folder, scene, start_state.as_ref().unwrap_or(whole), restart_time.filter(|_| continuing));
     output.folder.write("scene.toml", text)?;
-    // The last checkpoint this run can vouch for: the one it continues, then its own.
-    let mut last_checkpoint = restart.filter(|&r| clean_path(r) == clean_path(&checkpoint)).and(restart_time);
-    let (fluid, walls) = (sim.fluid_count(), sim.wall_count());
-    println!(
-        "sph run {label}: {D}D, {fluid} fluid and {walls} wall particles, dx = {} m, H = {} m, {} kernel, c0 = {} m/s, to t = {end_time} s, into {}",
-        sim.model.spacing,
-        sim.model.support_radius,
-        sim.model.kernel,
-        significant(sim.model.eos.reference_sound_speed()),
-        dir.display()
-    );
-    if let Some(t) = restart_time {
-        println!("continuing from t = {t} s, step {}", sim.step);
-    }
-    let interval = scene.output.interval;
-    let checkpoint_every = scene.output.checkpoint_every;
-    let write_checkpoint = |output: &mut Output<D>, sim: &Simulation<D>, next_frame: u64| -> anyhow::Result<()> {
-        let path = output.folder.record(&[CHECKPOINT])?;
-        sim.to_state(text, next_frame, end_time).write(&path)?;
-        Ok(())
-    };
-    let setup_s = setup.elapsed().as_secs_f64();
-    let bar = progress::bar((end_time * 1e6).round() as u64, "µs simulated");
-    let started = Instant::now();
-    let start_time = sim.time;
-    let start_step = sim.step;
-    if sim.time <= 0.0 && next_frame == 0 {
-        output.frame(&sim, 0)?;
-        next_frame = 1;
-    }
-    let mut removed = 0usize;
-    while sim.time < end_time * (1.0 - 1e-12) {
-        let report = match sim.step(end_time) {
-            Ok(r) => r,
-            Err(e) => {
-                bar.finish_and_clear();
-                let kept = match last_checkpoint {
-                    Some(t) => format!("; the last good checkpoint is {} (t = {t} s)", checkpoint.display()),
-                    None => String::new(),
-                };
-                bail!("the run stopped: {e}{kept}");
-            }
-        };
-        if !report.removed.is_empty() {
-            removed += report.removed.len();
-            let shown: Vec<String> = report.removed.iter().take(8).map(u64::to_string).collect();
-            bar.suspend(|| {
-                eprintln!(
-                    "warning: t = {:.6} s: {} fluid particle(s) left the domain and were removed (ids {}{})",
-                    sim.time,
-                    report.removed.len(),
-                    shown.join(", "),
-                    if report.removed.len() > 8 { ", …" } else { "" }
-                )
-            });
-        }
-        if sim.time >= next_frame as f64 * interval * (1.0 - 1e-9) || sim.time >= end_time * (1.0 - 1e-12) {
-            output.frame(&sim, next_frame)?;
-            next_frame += 1;
-        }
-        let steps = sim.step - start_step;
-        if checkpoint_every > 0 && steps.is_multiple_of(checkpoint_every) {
-            write_checkpoint(&mut output, &sim, next_frame)?;
-            last_checkpoint = Some(sim.time);
-        }
-        if signals::stop_requested() {
-            bar.finish_and_clear();
-            write_checkpoint(&mut output, &sim, next_frame)?;
-            output.folder.finish(Status::Interrupted)?;
-            bail!(
-                "interrupted at t = {} s, step {}: checkpoint written to {}; continue with `sph run --restart {}`",
-                sim.time,
-                sim.step,
-                checkpoint.display(),
-                checkpoint.display()
-            );
-        }
-        bar.set_position((sim.time * 1e6).round() as u64);
-        if steps.is_multiple_of(20) {
-            let rate = steps as f64 / started.elapsed().as_secs_f64().max(1e-9);
-            bar.set_message(format!("t = {:.5} s, {rate:.0} steps/s", sim.time));
-        }
-    }
-    bar.finish_and_clear();
-    write_checkpoint(&mut output, &sim, next_frame)?;
-    let wall_time = started.elapsed().as_secs_f64();
-    let steps = sim.step - start_step;
+    Ok(output)
+}
+
+/// How a run went, for its summary.
+struct Finished<'a> {
+    label: &'a str,
+    steps: u64,
+    start_time: f64,
+    wall_time: f64,
+    setup_s: f64,
+    removed: usize,
+    ranks: usize,
+}
+
+/// Prints and writes the summary of the finished run, with its state `sim`
+/// gathered, and closes the run directory.
+fn finish<const D: usize>(
+    scene: &Scene,
+    mut output: Output<D>,
+    sim: &Simulation<D>,
+    run: Finished,
+) -> anyhow::Result<()> {
+    let Finished { label, steps, start_time, wall_time, setup_s, removed, ranks } = run;
+    let dir = output.folder.path().to_path_buf();
     let d = sim.diagnostics();
     let incompressible = sim.model.solver.is_incompressible();
-    let figures = RunFigures::of(label, &sim, steps, sim.time - start_time, wall_time, setup_s);
+    let figures = RunFigures::of(label, sim, steps, sim.time - start_time, wall_time, setup_s);
+    let on_ranks =
+        if ranks > 1 { format!(" on {ranks} ranks (the time split is the first rank's)") } else { String::new() };
     let mut summary = format!(
-        "finished {label}: t = {:.6} s in {steps} steps, {wall_time:.1} s wall time, {:.3} µs per fluid particle-step\n\
+        "finished {label}: t = {:.6} s in {steps} steps, {wall_time:.1} s wall time{on_ranks}, {:.3} µs per fluid particle-step\n\
          time: {}\n\
          kinetic energy {:.6e} J, {} = {:.4}, {} fluid particles ({removed} removed), frames in {}\n",
         sim.time,
@@ -609,7 +763,7 @@ fn run_in<const D: usize>(scene: &Scene, job: Job, state: Option<RunState>) -> a
         let glued = clinging(&sim.domain, &sim.particles.position, &sim.wall, sim.model.support_radius);
         summary.push_str(&format!("fluid particles clinging to a wall away from the fluid: {}\n", glued.len()));
     }
-    summary.push_str(&analyses(scene, &sim, &output.energies));
+    summary.push_str(&analyses(scene, sim, &output.energies));
     print!("{summary}");
     output.folder.write("summary.txt", &summary)?;
     output.folder.write("summary.json", format!("{}\n", figures.json()))?;

@@ -133,6 +133,41 @@ pub trait Communicator {
     }
 }
 
+/// A reference to a communicator is one, so that `&dyn Communicator` serves
+/// where a communicator type is asked for; every operation is the referent's.
+impl<C: Communicator + ?Sized> Communicator for &C {
+    fn rank(&self) -> usize {
+        (**self).rank()
+    }
+    fn size(&self) -> usize {
+        (**self).size()
+    }
+    fn all_to_all(&self, send: Vec<Vec<u8>>) -> Vec<Vec<u8>> {
+        (**self).all_to_all(send)
+    }
+    fn exchange(&self, send: Vec<(usize, Vec<u8>)>, receive_from: &[usize]) -> Vec<Vec<u8>> {
+        (**self).exchange(send, receive_from)
+    }
+    fn all_gather(&self, mine: Vec<u8>) -> Vec<Vec<u8>> {
+        (**self).all_gather(mine)
+    }
+    fn all_reduce_sum_u64(&self, values: &mut [u64]) {
+        (**self).all_reduce_sum_u64(values)
+    }
+    fn all_reduce_max_f64(&self, values: &mut [f64]) {
+        (**self).all_reduce_max_f64(values)
+    }
+    fn all_reduce_min_f64(&self, values: &mut [f64]) {
+        (**self).all_reduce_min_f64(values)
+    }
+    fn all_reduce_exact(&self, sums: &mut [ExactSum]) {
+        (**self).all_reduce_exact(sums)
+    }
+    fn all_ok(&self, local: Result<(), String>) -> Result<(), RankFailure> {
+        (**self).all_ok(local)
+    }
+}
+
 /// A failure on one rank, as every rank learns of it.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 #[error("rank {rank}: {message}")]

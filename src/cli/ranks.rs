@@ -1,0 +1,70 @@
+//! The ranks of a command: one process, the processes of an MPI job (cargo
+//! feature `mpi`), or ranks as threads of this process (`--ranks P`), and
+//! how they agree that every one of them can go on.
+//!
+//! Every rank runs the command; the first one prints, shows the progress and
+//! writes the files. Wherever one rank may fail alone (building its part,
+//! writing a file), the ranks agree before the next collective, so a failure
+//! anywhere stops every rank with the failing rank's message, never a hang.
+
+use sph::comm::{Communicator, Serial, Threads};
+
+/// An error the first rank reports: the other ranks end with exit code 2
+/// without a message of their own.
+#[derive(Debug, thiserror::Error)]
+#[error("another rank reports why the run stopped")]
+pub struct Reported;
+
+/// Runs `work` on the ranks this process takes part in: the processes of an
+/// MPI job (built with the `mpi` feature), else `in_process` ranks as
+/// threads (`None`: one), and returns what the first rank returned.
+pub fn with_ranks(
+    in_process: Option<usize>,
+    work: impl Fn(&dyn Communicator) -> anyhow::Result<()> + Sync,
+) -> anyhow::Result<()> {
+    #[cfg(feature = "mpi")]
+    if launched_by_mpi().is_some() {
+        let comm = sph::comm::Mpi::init()
+            .ok_or_else(|| anyhow::anyhow!("MPI does not initialise with funnelled threading (MPI_THREAD_FUNNELED)"))?;
+        let size = comm.size();
+        if in_process.is_some_and(|p| p > 1) && size > 1 {
+            let refused = anyhow::anyhow!(
+                "--ranks splits one process into ranks; under mpirun with {size} processes, leave it out"
+            );
+            return together(&comm, Err(refused));
+        }
+        // Finalised when `comm` drops, before the process ends.
+        return work(&comm);
+    }
+    #[cfg(not(feature = "mpi"))]
+    if let Some(size) = launched_by_mpi().filter(|&size| size > 1) {
+        anyhow::bail!(
+            "this sph was built without MPI, and mpirun started {size} copies of it that would each run the whole scene: build it with `cargo build --release --features mpi`"
+        );
+    }
+    match in_process {
+        None | Some(1) => work(&Serial),
+        Some(p) => Threads::run(p, |comm| work(comm)).into_iter().next().unwrap_or(Ok(())),
+    }
+}
+
+/// The size of the MPI job that started this process, from the launcher's
+/// environment (Open MPI, MPICH and Slurm's PMI), if any.
+fn launched_by_mpi() -> Option<usize> {
+    ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE", "MPI_LOCALNRANKS"]
+        .iter()
+        .find_map(|name| std::env::var(name).ok()?.parse().ok())
+}
+
+/// Every rank's `local` outcome, agreed (collective): `Ok` on every rank if
+/// all succeeded; else, on the first rank, its own error or the failing
+/// rank's message, and [`Reported`] on the others.
+pub fn together<T>(comm: &dyn Communicator, local: anyhow::Result<T>) -> anyhow::Result<T> {
+    let message = local.as_ref().err().map(super::one_line);
+    match comm.all_ok(message.map_or(Ok(()), Err)) {
+        Ok(()) => local,
+        Err(_) if comm.rank() != 0 => Err(Reported.into()),
+        Err(failure) if failure.rank == 0 => local,
+        Err(failure) => Err(anyhow::anyhow!("rank {} of {}: {}", failure.rank, comm.size(), failure.message)),
+    }
+}

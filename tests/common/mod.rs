@@ -1,0 +1,51 @@
+//! What the run tests share: the result files of a run directory, compared.
+#![allow(dead_code)]
+
+use std::path::Path;
+use std::process::Command;
+
+/// Files that record the run itself (times, hosts, rank counts), not its result.
+pub const ABOUT_THE_RUN: [&str; 4] = ["sph-manifest.json", "summary.json", "summary.txt", ".sph-lock"];
+
+/// Every file of a run directory but those about the run, with its bytes, by path.
+pub fn results(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    fn walk(root: &Path, dir: &Path, out: &mut Vec<(String, Vec<u8>)>) {
+        for entry in std::fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                walk(root, &path, out);
+            } else {
+                let name = path.strip_prefix(root).unwrap().display().to_string();
+                if !ABOUT_THE_RUN.contains(&name.as_str()) {
+                    out.push((name, std::fs::read(&path).unwrap()));
+                }
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk(dir, dir, &mut out);
+    out.sort();
+    out
+}
+
+/// Runs `sph run` with `args` into `dir` and returns its result files.
+pub fn run_into(dir: &Path, args: &[&str]) -> Vec<(String, Vec<u8>)> {
+    let mut all: Vec<&str> = vec!["run"];
+    all.extend(args);
+    all.extend(["--out", dir.to_str().unwrap()]);
+    let out = Command::new(env!("CARGO_BIN_EXE_sph")).args(&all).output().expect("the sph binary runs");
+    assert!(out.status.success(), "sph {}: {}", all.join(" "), String::from_utf8_lossy(&out.stderr));
+    results(dir)
+}
+
+pub fn assert_same_files(found: &[(String, Vec<u8>)], expected: &[(String, Vec<u8>)], what: &str) {
+    let names = |files: &[(String, Vec<u8>)]| files.iter().map(|f| f.0.clone()).collect::<Vec<_>>();
+    assert_eq!(names(found), names(expected), "{what}: other files than the serial run's");
+    for ((name, a), (_, b)) in found.iter().zip(expected) {
+        assert!(a == b, "{what}: {name} differs from the serial run's");
+    }
+}
+
+/// The 2D dam break at a coarse spacing, 50 steps, a frame every 12.
+pub const DAM_BREAK: [&str; 7] =
+    ["dam-break-2d", "--set", "particles.spacing=0.008", "--set", "output.interval=0.001", "--end-time", "0.004"];
