@@ -33,6 +33,28 @@ pub enum FieldMut<'a, const D: usize> {
     Flag(&'a mut Vec<bool>),
 }
 
+impl<const D: usize> FieldMut<'_, D> {
+    /// The array, to read.
+    pub fn as_field(&self) -> Field<'_, D> {
+        match self {
+            FieldMut::Vector(f) => Field::Vector(f),
+            FieldMut::Scalar(f) => Field::Scalar(f),
+            FieldMut::Integer(f) => Field::Integer(f),
+            FieldMut::Flag(f) => Field::Flag(f),
+        }
+    }
+
+    /// The array, to change again (a shorter borrow).
+    pub fn reborrow(&mut self) -> FieldMut<'_, D> {
+        match self {
+            FieldMut::Vector(f) => FieldMut::Vector(f),
+            FieldMut::Scalar(f) => FieldMut::Scalar(f),
+            FieldMut::Integer(f) => FieldMut::Integer(f),
+            FieldMut::Flag(f) => FieldMut::Flag(f),
+        }
+    }
+}
+
 /// A particle set as a list of equally long arrays.
 pub trait PerParticle<const D: usize> {
     /// Every per-particle array, in a fixed order.
@@ -71,21 +93,64 @@ pub fn select<const D: usize>(set: &mut impl PerParticle<D>, order: &[usize]) {
 /// The particles `indices` of `set` as one message: the count, then each
 /// field's values in the registry's order.
 pub fn pack<const D: usize>(set: &impl PerParticle<D>, indices: &[usize]) -> Vec<u8> {
+    let mut out = encode(&[indices.len() as u64]);
+    for field in set.fields() {
+        put_field(&mut out, &field, indices);
+    }
+    out
+}
+
+/// One array's values at `indices` as one message: the count, then the values.
+pub fn pack_field<const D: usize>(field: &Field<'_, D>, indices: &[usize]) -> Vec<u8> {
+    let mut out = encode(&[indices.len() as u64]);
+    put_field(&mut out, field, indices);
+    out
+}
+
+/// Appends `field`'s values at `indices` to `out`.
+fn put_field<const D: usize>(out: &mut Vec<u8>, field: &Field<'_, D>, indices: &[usize]) {
     fn put<T: Wire>(out: &mut Vec<u8>, field: &[T], indices: &[usize]) {
         for &i in indices {
             field[i].put(out);
         }
     }
-    let mut out = encode(&[indices.len() as u64]);
-    for field in set.fields() {
-        match field {
-            Field::Vector(f) => put(&mut out, f, indices),
-            Field::Scalar(f) => put(&mut out, f, indices),
-            Field::Integer(f) => put(&mut out, f, indices),
-            Field::Flag(f) => put(&mut out, f, indices),
-        }
+    match field {
+        Field::Vector(f) => put(out, f, indices),
+        Field::Scalar(f) => put(out, f, indices),
+        Field::Integer(f) => put(out, f, indices),
+        Field::Flag(f) => put(out, f, indices),
     }
-    out
+}
+
+/// Overwrites `field[at..at + n]` with the `n` values at `message[*offset..]`
+/// and moves the offset past them.
+fn get_field<const D: usize>(field: FieldMut<'_, D>, message: &[u8], offset: &mut usize, at: usize, n: usize) {
+    fn get<T: Wire>(field: &mut [T], message: &[u8], offset: &mut usize, at: usize, n: usize) {
+        let bytes = &message[*offset..*offset + n * T::SIZE];
+        for (slot, chunk) in field[at..at + n].iter_mut().zip(bytes.chunks_exact(T::SIZE)) {
+            *slot = T::get(chunk);
+        }
+        *offset += n * T::SIZE;
+    }
+    match field {
+        FieldMut::Vector(f) => get(f, message, offset, at, n),
+        FieldMut::Scalar(f) => get(f, message, offset, at, n),
+        FieldMut::Integer(f) => get(f, message, offset, at, n),
+        FieldMut::Flag(f) => get(f, message, offset, at, n),
+    }
+}
+
+/// Overwrites `field[at..]` with the values of a message from
+/// [`pack_field`] of an array of the same kind; returns how many.
+pub fn unpack_field_at<const D: usize>(field: FieldMut<'_, D>, at: usize, message: &[u8]) -> usize {
+    if message.is_empty() {
+        return 0;
+    }
+    let n = decode::<u64>(&message[..8])[0] as usize;
+    let mut offset = 8;
+    get_field(field, message, &mut offset, at, n);
+    assert_eq!(offset, message.len(), "a message of another kind of array");
+    n
 }
 
 /// Appends the particles of a message from [`pack`] (of a set with the same
@@ -109,25 +174,13 @@ pub fn unpack<const D: usize>(set: &mut impl PerParticle<D>, message: &[u8]) -> 
 /// Overwrites particles `at, at + 1, …` with those of a message from
 /// [`pack`] (of a set with the same registry); returns how many.
 pub fn unpack_at<const D: usize>(set: &mut impl PerParticle<D>, at: usize, message: &[u8]) -> usize {
-    fn put<T: Wire>(field: &mut [T], message: &[u8], offset: &mut usize, at: usize, n: usize) {
-        let bytes = &message[*offset..*offset + n * T::SIZE];
-        for (slot, chunk) in field[at..at + n].iter_mut().zip(bytes.chunks_exact(T::SIZE)) {
-            *slot = T::get(chunk);
-        }
-        *offset += n * T::SIZE;
-    }
     if message.is_empty() {
         return 0;
     }
     let n = decode::<u64>(&message[..8])[0] as usize;
     let mut offset = 8;
     for field in set.fields_mut() {
-        match field {
-            FieldMut::Vector(f) => put(f, message, &mut offset, at, n),
-            FieldMut::Scalar(f) => put(f, message, &mut offset, at, n),
-            FieldMut::Integer(f) => put(f, message, &mut offset, at, n),
-            FieldMut::Flag(f) => put(f, message, &mut offset, at, n),
-        }
+        get_field(field, message, &mut offset, at, n);
     }
     assert_eq!(offset, message.len(), "a message of another registry");
     n

@@ -29,6 +29,20 @@ fn a_run_on_any_number_of_ranks_writes_the_serial_files() {
 }
 
 #[test]
+fn the_incompressible_solvers_on_several_ranks_write_the_serial_files() {
+    let dir = tempfile::tempdir().unwrap();
+    for method in ["dfsph", "iisph", "pcisph"] {
+        let solver = format!("solver.method={method}");
+        let scene = ["dam-break-2d", "--set", "particles.spacing=0.008", "--set", &solver, "--end-time", "0.01"];
+        let expected = run_into(&dir.path().join(format!("{method}-serial")), &scene);
+        let mut args = scene.to_vec();
+        args.extend(["--ranks", "3"]);
+        let found = run_into(&dir.path().join(format!("{method}-three")), &args);
+        assert_same_files(&found, &expected, &format!("{method} on 3 ranks"));
+    }
+}
+
+#[test]
 fn a_periodic_run_on_several_ranks_writes_the_serial_files() {
     let dir = tempfile::tempdir().unwrap();
     let scene =
@@ -86,7 +100,7 @@ fn what_cannot_run_on_several_ranks_is_refused() {
     for (args, says) in [
         (vec!["run", "sod-1d", "--ranks", "2"], "gas scenes run on one rank"),
         (vec!["run", "dam-break-2d", "--ranks", "0"], "from 1 to 64"),
-        (vec!["run", "dam-break-2d", "--ranks", "2", "--set", "solver.method=dfsph"], "WCSPH solver"),
+        (vec!["run", "taylor-green-2d", "--ranks", "2"], "remeshing.every = 0"),
     ] {
         let out = sph(&args);
         assert_eq!(out.status.code(), Some(2), "{args:?}");

@@ -115,7 +115,13 @@ impl Halo {
     /// rank (for [`unpack`](crate::fields::unpack), or
     /// [`unpack_at`](crate::fields::unpack_at) to refresh ghosts in place).
     pub fn receive<const D: usize>(&self, comm: &impl Communicator, set: &impl PerParticle<D>) -> Vec<Vec<u8>> {
-        let send = self.send.iter().map(|(r, indices)| (*r, pack(set, indices))).collect();
+        self.receive_with(comm, |indices| pack(set, indices))
+    }
+
+    /// [`receive`](Self::receive) with each message made by `pack` from the
+    /// indices a rank gets (e.g. one array's values, to refresh it in the ghosts).
+    pub fn receive_with(&self, comm: &impl Communicator, pack: impl Fn(&[usize]) -> Vec<u8>) -> Vec<Vec<u8>> {
+        let send = self.send.iter().map(|(r, indices)| (*r, pack(indices))).collect();
         comm.exchange(send, &self.receive_from)
     }
 }

@@ -15,7 +15,7 @@ use super::{Simulation, SimulationError, StepReport};
 use crate::comm::wire::{decode, encode};
 use crate::comm::{Communicator, ExactSum, par_exact_sum};
 use crate::decomposition::{Halo, KeyGrid, Partition, balance, cell_costs, migrate, particle_costs};
-use crate::fields::{self, PerParticle};
+use crate::fields::{self, FieldMut, PerParticle};
 use crate::io::checkpoint::RunState;
 use crate::math::Vector;
 use crate::neighbours::Whole;
@@ -32,8 +32,13 @@ pub(crate) trait Ranks<const D: usize> {
     fn attach_ghosts(&mut self, sim: &mut Simulation<D>, migrate: bool);
     /// Copies the owners' current state into the ghosts.
     fn share(&mut self, sim: &mut Simulation<D>);
+    /// Copies the owners' values of one array into its ghost entries
+    /// (after the owned ones, in the order of the last attach).
+    fn share_field(&mut self, field: FieldMut<'_, D>);
     /// Drops the ghosts.
     fn detach_ghosts(&mut self, sim: &mut Simulation<D>);
+    /// Merges every rank's exact sums and counts: each then holds the totals.
+    fn sum(&self, sums: &mut [ExactSum], counts: &mut [u64]);
     /// Element-wise maxima over the ranks.
     fn max(&self, values: &mut [f64]);
     /// Every rank reports how its part went; all get the first failure, or `Ok`.
@@ -62,7 +67,9 @@ impl<const D: usize> Ranks<D> for OneRank {
     }
     fn attach_ghosts(&mut self, _sim: &mut Simulation<D>, _migrate: bool) {}
     fn share(&mut self, _sim: &mut Simulation<D>) {}
+    fn share_field(&mut self, _field: FieldMut<'_, D>) {}
     fn detach_ghosts(&mut self, _sim: &mut Simulation<D>) {}
+    fn sum(&self, _sums: &mut [ExactSum], _counts: &mut [u64]) {}
     fn max(&self, _values: &mut [f64]) {}
     fn agree_on(&self, local: Result<(), SimulationError>) -> Result<(), SimulationError> {
         local
@@ -107,6 +114,22 @@ impl<C: Communicator, const D: usize> Ranks<D> for Link<'_, C, D> {
         for message in self.halo.receive(self.comm, sim) {
             at += fields::unpack_at(sim, at, &message);
         }
+    }
+
+    fn share_field(&mut self, mut field: FieldMut<'_, D>) {
+        let messages = {
+            let view = field.as_field();
+            self.halo.receive_with(self.comm, |indices| fields::pack_field(&view, indices))
+        };
+        let mut at = self.owned;
+        for message in messages {
+            at += fields::unpack_field_at(field.reborrow(), at, &message);
+        }
+    }
+
+    fn sum(&self, sums: &mut [ExactSum], counts: &mut [u64]) {
+        self.comm.all_reduce_exact(sums);
+        self.comm.all_reduce_sum_u64(counts);
     }
 
     fn detach_ghosts(&mut self, sim: &mut Simulation<D>) {
@@ -172,10 +195,10 @@ impl<'c, C: Communicator, const D: usize> Distributed<'c, C, D> {
             // The removed particles are listed once, on the first rank.
             run.sim.removed.clear();
         }
-        if comm.size() > 1 && run.sim.rates_current {
-            // The lists of the state over this rank's particles and ghosts,
-            // as the run that wrote it had them.
-            let listed = run.sim.relist_with(&mut run.link);
+        if comm.size() > 1 {
+            // The lists (and solver factors) of the state over this rank's
+            // particles and ghosts, as the run that wrote it had them.
+            let listed = run.sim.rates_of_state(&mut run.link);
             listed.map_err(|e| super::BuildError::Checkpoint(e.to_string()))?;
         }
         Ok(run)
@@ -190,10 +213,9 @@ impl<'c, C: Communicator, const D: usize> Distributed<'c, C, D> {
             let partition = Partition::all_on_first(1);
             return Ok(Self { sim, link: Link { comm, grid, partition, halo, reach, owned: 0, reached: 1.0 } });
         }
-        if sim.model.solver.is_incompressible() || sim.model.remesh_every > 0 {
+        if sim.model.remesh_every > 0 {
             return Err(super::BuildError::NotDistributed(
-                "a run on several ranks takes the WCSPH solver without remeshing for now: solver.method = \"wcsph\", remeshing.every = 0"
-                    .into(),
+                "a run on several ranks does not remesh for now: set remeshing.every = 0".into(),
             ));
         }
         let n = sim.particles.len();
@@ -395,6 +417,14 @@ mod tests {
     }
 
     #[test]
+    fn the_incompressible_solvers_have_the_same_bits_on_any_number_of_ranks() {
+        for method in ["dfsph", "iisph", "pcisph"] {
+            let solver = format!("solver.method={method}");
+            check_identity::<2>("dam-break-2d", &["particles.spacing=0.008", &solver], 20, Some(7));
+        }
+    }
+
+    #[test]
     fn a_periodic_flow_has_the_same_bits_on_any_number_of_ranks() {
         check_identity::<2>("taylor-green-2d", &["particles.spacing=0.025", "remeshing.every=0"], 50, None);
     }
@@ -408,15 +438,20 @@ mod tests {
 
     #[test]
     fn a_checkpoint_of_three_ranks_continues_on_two_and_on_one() {
-        let scene = load("dam-break-2d", &["particles.spacing=0.008"]);
+        for solver in ["solver.method=wcsph", "solver.method=dfsph"] {
+            restart_across_ranks(&load("dam-break-2d", &["particles.spacing=0.008", solver]));
+        }
+    }
+
+    fn restart_across_ranks(scene: &Scene) {
         let (first, then) = (20, 20);
-        let mut serial = Distributed::<_, 2>::from_scene(&Serial, &scene).unwrap();
+        let mut serial = Distributed::<_, 2>::from_scene(&Serial, scene).unwrap();
         for _ in 0..first + then {
             serial.step(f64::INFINITY).unwrap();
         }
         let expected = checkpoint(&serial).unwrap();
         let written = Threads::run(3, |comm| {
-            let mut run = Distributed::<_, 2>::from_scene(comm, &scene).unwrap();
+            let mut run = Distributed::<_, 2>::from_scene(comm, scene).unwrap();
             for _ in 0..first {
                 run.step(f64::INFINITY).unwrap();
             }
@@ -426,7 +461,7 @@ mod tests {
         assert!(state.rates_current, "the rates of the state travel with it");
         for ranks in [2, 1] {
             let end = Threads::run(ranks, |comm| {
-                let mut run = Distributed::<_, 2>::from_state(comm, &state, &scene).unwrap();
+                let mut run = Distributed::<_, 2>::from_state(comm, &state, scene).unwrap();
                 for _ in 0..then {
                     run.step(f64::INFINITY).unwrap();
                 }

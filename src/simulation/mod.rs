@@ -337,7 +337,7 @@ impl<const D: usize> Simulation<D> {
         ranks: &mut dyn Ranks<D>,
     ) -> Result<StepReport, SimulationError> {
         if self.model.solver.is_incompressible() {
-            return self.step_incompressible(end_time);
+            return self.step_incompressible(end_time, ranks);
         }
         if !self.rates_current {
             self.compute_rates_with(ranks)?;

@@ -49,7 +49,7 @@ impl<const D: usize> Simulation<D> {
 
     /// Sends the particles to their owners, attaches the ghosts and fills
     /// the lists of the owned fluid (the ghosts stay unless it fails).
-    fn attach_and_list(&mut self, ranks: &mut dyn Ranks<D>) -> Result<(), SimulationError> {
+    pub(crate) fn attach_and_list(&mut self, ranks: &mut dyn Ranks<D>) -> Result<(), SimulationError> {
         let start = Instant::now();
         ranks.attach_ghosts(self, true);
         let searched = self.update_search().map_err(|e| self.search_error(e));

@@ -91,14 +91,21 @@ impl<const D: usize> Simulation<D> {
         sim.step = state.step;
         sim.dt = state.dt;
         sim.rates_current = state.rates_current;
-        if sim.model.solver.is_incompressible() {
-            // Lists, densities and factors of the state: a pure function of it.
-            sim.incompressible_rates().map_err(|e| BuildError::Checkpoint(e.to_string()))?;
-        } else if sim.rates_current {
-            // The lists of the state: a pure function of the positions.
-            sim.refresh_lists().map_err(|e| BuildError::Checkpoint(e.to_string()))?;
-        }
+        sim.rates_of_state(&mut super::OneRank).map_err(|e| BuildError::Checkpoint(e.to_string()))?;
         Ok(sim)
+    }
+
+    /// What a state's next step begins from besides its fields, a pure
+    /// function of them: the incompressible solvers' lists, densities and
+    /// factors; the lists of WCSPH rates carried by the checkpoint.
+    pub(crate) fn rates_of_state(&mut self, ranks: &mut dyn super::Ranks<D>) -> Result<(), super::SimulationError> {
+        if self.model.solver.is_incompressible() {
+            self.incompressible_rates_with(ranks)
+        } else if self.rates_current {
+            self.relist_with(ranks)
+        } else {
+            Ok(())
+        }
     }
 }
 

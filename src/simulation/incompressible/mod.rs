@@ -46,7 +46,8 @@ mod passes;
 pub mod solenthaler2009;
 
 use super::lanes::LaneViscosity;
-use super::{Simulation, SimulationError, StepReport};
+use super::{OneRank, Ranks, Simulation, SimulationError, StepReport};
+use crate::fields::FieldMut;
 use crate::kernels::{Kernel, KernelVisitor};
 use crate::math::Vector;
 use crate::neighbours::NeighbourLists;
@@ -130,13 +131,14 @@ pub(crate) struct Scratch<const D: usize> {
     pairs: PairTable<D>,
 }
 
-/// The mean of `max(r, 0)` over the fluid, its sum exact (the same bits
-/// whatever the order of the terms).
-fn mean_compression(residual: &[f64], wall: &[bool]) -> f64 {
+/// The mean of `max(r, 0)` over the fluid of every rank, its sum exact (the
+/// same bits whatever the order of the terms and the ranks that hold them).
+fn mean_compression<const D: usize>(residual: &[f64], wall: &[bool], ranks: &dyn Ranks<D>) -> f64 {
     let fluid = || residual.par_iter().zip(wall).filter(|(_, w)| !**w);
-    let count = fluid().count();
-    let sum = crate::comm::par_exact_sum(fluid().map(|(r, _)| r.max(0.0)));
-    if count == 0 { 0.0 } else { sum.value() / count as f64 }
+    let mut count = [fluid().count() as u64];
+    let mut sum = [crate::comm::par_exact_sum(fluid().map(|(r, _)| r.max(0.0)))];
+    ranks.sum(&mut sum, &mut count);
+    if count[0] == 0 { 0.0 } else { sum[0].value() / count[0] as f64 }
 }
 
 /// The method's iteration, for the density solve.
@@ -267,11 +269,11 @@ enum Target {
 }
 
 /// The whole-step visitor.
-struct StepPass<'a, const D: usize>(&'a mut Simulation<D>, f64);
-impl<const D: usize> KernelVisitor for StepPass<'_, D> {
+struct StepPass<'a, 'r, const D: usize>(&'a mut Simulation<D>, f64, &'a mut (dyn Ranks<D> + 'r));
+impl<const D: usize> KernelVisitor for StepPass<'_, '_, D> {
     type Output = Result<StepReport, SimulationError>;
     fn visit<K: Kernel>(self, kernel: K) -> Self::Output {
-        self.0.incompressible_step(kernel, self.1)
+        self.0.incompressible_step(kernel, self.1, self.2)
     }
 }
 
@@ -310,20 +312,29 @@ impl<const D: usize> Simulation<D> {
     /// accelerations (into `acceleration`) at the current state; pressures
     /// from the last solve's `k`.
     pub(crate) fn incompressible_rates(&mut self) -> Result<(), SimulationError> {
-        let start = Instant::now();
-        self.update_search().map_err(|e| self.search_error(e))?;
-        self.search.fill_lists_except(&mut self.lists, &self.wall);
-        self.timings.search += start.elapsed().as_secs_f64();
+        self.incompressible_rates_with(&mut OneRank)
+    }
+
+    /// [`incompressible_rates`](Self::incompressible_rates) of the owned
+    /// particles of a distributed run, with ghosts that leave at the end
+    /// (to come back in the same order for the next step's solves).
+    pub(crate) fn incompressible_rates_with(&mut self, ranks: &mut dyn Ranks<D>) -> Result<(), SimulationError> {
+        self.attach_and_list(ranks)?;
         let kernel = self.model.kernel;
         kernel.visit(RatesPass(self));
+        ranks.detach_ghosts(self);
         self.rates_current = true;
         Ok(())
     }
 
     /// One step of the scene's incompressible solver.
-    pub(crate) fn step_incompressible(&mut self, end_time: f64) -> Result<StepReport, SimulationError> {
+    pub(crate) fn step_incompressible(
+        &mut self,
+        end_time: f64,
+        ranks: &mut dyn Ranks<D>,
+    ) -> Result<StepReport, SimulationError> {
         let kernel = self.model.kernel;
-        kernel.visit(StepPass(self, end_time))
+        kernel.visit(StepPass(self, end_time, ranks))
     }
 
     fn fill_inputs(&mut self) {
@@ -369,9 +380,11 @@ impl<const D: usize> Simulation<D> {
         let mut blocks = s.pairs.rows_mut();
         let mut out = vec![First::<D>::default(); n];
         let (lists, wall) = (&self.lists, &self.wall);
+        // Ghosts are computed by their owners.
+        let owned = n - self.ghosts;
         out.par_chunks_mut(passes::TABLE_BLOCK).zip(blocks.par_iter_mut()).for_each(|(out, (first, rows))| {
             for ((o, row), i) in out.iter_mut().zip(rows.drain(..)).zip(*first..) {
-                *o = if wall[i] {
+                *o = if wall[i] || i >= owned {
                     First { density_ratio: 1.0, ..Default::default() }
                 } else {
                     crate::simd::vectorised(FirstPass { model: &model, lists, inputs: &inputs, i, row })
@@ -408,18 +421,26 @@ impl<const D: usize> Simulation<D> {
         self.timings.density += start.elapsed().as_secs_f64();
     }
 
-    fn incompressible_step<K: Kernel>(&mut self, kernel: K, end_time: f64) -> Result<StepReport, SimulationError> {
+    fn incompressible_step<K: Kernel>(
+        &mut self,
+        kernel: K,
+        end_time: f64,
+        ranks: &mut dyn Ranks<D>,
+    ) -> Result<StepReport, SimulationError> {
         if !self.rates_current {
-            self.incompressible_rates()?;
+            self.incompressible_rates_with(ranks)?;
         }
-        let dt = self.next_dt(end_time, &super::OneRank)?;
+        let dt = self.next_dt(end_time, ranks);
+        let dt = ranks.agree(dt)?;
+        // The ghosts of the rates come back, with their owners' warm starts.
+        ranks.attach_ghosts(self, false);
         let method = self.model.solver;
         let settings = self.model.solve;
         self.solve_stats.divergence_iterations = 0;
         if method == SolverMethod::Dfsph {
             let start = Instant::now();
             let (iterations, _) =
-                self.solve(kernel, dt, Target::Divergence, bender2017::DIVERGENCE_ITERATION, settings);
+                self.solve(kernel, dt, Target::Divergence, bender2017::DIVERGENCE_ITERATION, settings, ranks);
             self.solve_stats.divergence_iterations = iterations;
             self.timings.divergence_solve += start.elapsed().as_secs_f64();
         }
@@ -433,7 +454,8 @@ impl<const D: usize> Simulation<D> {
         });
         self.timings.integrate += start.elapsed().as_secs_f64();
         let start = Instant::now();
-        let (iterations, error) = self.solve(kernel, dt, Target::Density, iteration(method), settings);
+        let (iterations, error) = self.solve(kernel, dt, Target::Density, iteration(method), settings, ranks);
+        ranks.detach_ghosts(self);
         let stats = &mut self.solve_stats;
         stats.pressure_iterations = iterations;
         stats.density_error = error;
@@ -447,11 +469,15 @@ impl<const D: usize> Simulation<D> {
         self.step += 1;
         self.dt = dt;
         self.timings.integrate += start.elapsed().as_secs_f64();
-        self.incompressible_rates()?;
+        self.incompressible_rates_with(ranks)?;
         let start = Instant::now();
-        self.check()?;
+        ranks.agree(self.check())?;
         self.timings.integrate += start.elapsed().as_secs_f64();
-        if self.model.reorder_every > 0 && self.step.is_multiple_of(self.model.reorder_every) && self.reorder() {
+        if !ranks.distributed()
+            && self.model.reorder_every > 0
+            && self.step.is_multiple_of(self.model.reorder_every)
+            && self.reorder()
+        {
             // The per-particle fields of the state, in the new order.
             self.incompressible_rates()?;
         }
@@ -467,9 +493,12 @@ impl<const D: usize> Simulation<D> {
         target: Target,
         how: Iteration,
         settings: SolveSettings,
+        ranks: &mut dyn Ranks<D>,
     ) -> (u32, f64) {
         self.fill_inputs();
         let n = self.particles.len();
+        // Owned particles first, then ghosts, which their owners compute.
+        let owned = n - self.ghosts;
         let mut model = self.pass_model(kernel);
         // The divergence solve's field is no physical pressure: walls mirror it
         // without the hydrostatic rise.
@@ -520,18 +549,20 @@ impl<const D: usize> Simulation<D> {
                 base: &s.base,
                 dt,
             };
-            for_fluid(&pressure, wall, &mut s.trial, Vector::zeros);
+            for_fluid(&pressure, wall, &mut s.trial[..owned], Vector::zeros);
+            ranks.share_field(FieldMut::Vector(&mut s.trial));
             if how.predicted_positions {
                 let (x, domain) = (&self.particles.position, self.domain);
                 s.predicted.par_iter_mut().enumerate().for_each(|(i, y)| {
                     *y = if wall[i] { x[i] } else { domain.wrap(x[i] + s.trial[i] * dt) };
                 });
-                for_fluid(&DensityPass(&model, &self.lists, &inputs, &s.predicted), wall, &mut s.residual, || 0.0);
-                s.residual.par_iter_mut().for_each(|r| *r -= 1.0);
+                let density = DensityPass(&model, &self.lists, &inputs, &s.predicted);
+                for_fluid(&density, wall, &mut s.residual[..owned], || 0.0);
+                s.residual[..owned].par_iter_mut().for_each(|r| *r -= 1.0);
             } else {
                 let divergence = TableDivergencePass(&self.lists, &s.pairs, &s.trial);
-                for_fluid(&divergence, wall, &mut s.residual, || 0.0);
-                let (rho, residual) = (&s.density_ratio, &mut s.residual);
+                for_fluid(&divergence, wall, &mut s.residual[..owned], || 0.0);
+                let (rho, residual) = (&s.density_ratio, &mut s.residual[..owned]);
                 residual.par_iter_mut().enumerate().for_each(|(i, r)| {
                     *r = match target {
                         Target::Density => rho[i] + dt * *r - 1.0,
@@ -541,19 +572,20 @@ impl<const D: usize> Simulation<D> {
                     };
                 });
             }
-            let error = mean_compression(&s.residual, wall);
+            let error = mean_compression(&s.residual[..owned], &wall[..owned], ranks);
             if (error <= tolerance && iterations >= min_iterations) || iterations >= settings.max_iterations {
                 break error;
             }
             let (diagonal, residual) = (&s.diagonal, &s.residual);
             let scale = how.relaxation / (dt * dt);
-            k.par_iter_mut().enumerate().for_each(|(i, k)| {
+            k[..owned].par_iter_mut().enumerate().for_each(|(i, k)| {
                 let d = if how.prototype_diagonal { prototype } else { diagonal[i] };
                 // Only compressed particles raise their pressure.
                 if !wall[i] && d > 0.0 {
                     *k += scale * residual[i].max(0.0) / d;
                 }
             });
+            ranks.share_field(FieldMut::Scalar(&mut k));
             iterations += 1;
         };
         if error > tolerance {
