@@ -143,6 +143,11 @@ impl<const D: usize> Model<D> {
                 divergence_tolerance: scene.solver.max_divergence_error / 100.0,
                 min_iterations: scene.solver.min_iterations,
                 max_iterations: scene.solver.max_iterations,
+                lattice_eigenvalue: if scene.solver.method.is_incompressible() {
+                    super::incompressible::lattice_eigenvalue::<D>(p.kernel, p.support_ratio)
+                } else {
+                    0.0
+                },
             },
         }
     }

@@ -376,8 +376,12 @@ mod tests {
     /// (with a repartition every `repartition` steps, if any): the same
     /// checkpoint, byte for byte, and the same exact totals on every rank.
     fn check_identity<const D: usize>(name: &str, overrides: &[&str], steps: usize, repartition: Option<usize>) {
-        let scene = load(name, overrides);
-        let mut serial = Distributed::<_, D>::from_scene(&Serial, &scene).unwrap();
+        check_scene_identity::<D>(&load(name, overrides), name, steps, repartition);
+    }
+
+    /// [`check_identity`] of a scene.
+    fn check_scene_identity<const D: usize>(scene: &Scene, name: &str, steps: usize, repartition: Option<usize>) {
+        let mut serial = Distributed::<_, D>::from_scene(&Serial, scene).unwrap();
         for _ in 0..steps {
             serial.step(f64::INFINITY).unwrap();
         }
@@ -385,7 +389,7 @@ mod tests {
         let d = serial.sim.diagnostics();
         for ranks in [1, 2, 3, 4, 7] {
             let parts = Threads::run(ranks, |comm| {
-                let mut run = Distributed::<_, D>::from_scene(comm, &scene).unwrap();
+                let mut run = Distributed::<_, D>::from_scene(comm, scene).unwrap();
                 for step in 0..steps {
                     run.step(f64::INFINITY).unwrap();
                     if repartition.is_some_and(|every| (step + 1) % every == 0) {
@@ -421,6 +425,47 @@ mod tests {
         for method in ["dfsph", "iisph", "pcisph"] {
             let solver = format!("solver.method={method}");
             check_identity::<2>("dam-break-2d", &["particles.spacing=0.008", &solver], 20, Some(7));
+        }
+    }
+
+    /// Two layers sliding past each other in a periodic 3D box.
+    const PERIODIC_3D: &str = r#"
+        dimension = 3
+        end_time = 1.0
+        gravity = [0.0, 0.0, 0.0]
+        [particles]
+        spacing = 0.1
+        support_ratio = 3.0
+        kernel = "wendland-c2"
+        rest_density = 1.0
+        [domain]
+        min = [0.0, 0.0, 0.0]
+        max = [1.0, 1.0, 1.0]
+        periodic = [true, true, true]
+        [[fluid]]
+        min = [0.0, 0.0, 0.0]
+        max = [1.0, 1.0, 0.5]
+        velocity = { type = "uniform", value = [1.0, 0.3, 0.0] }
+        [[fluid]]
+        min = [0.0, 0.0, 0.5]
+        max = [1.0, 1.0, 1.0]
+        velocity = { type = "uniform", value = [-1.0, 0.0, 0.2] }
+        [equation_of_state]
+        type = "tait"
+        sound_speed = 10.0
+        [density]
+        method = "summation"
+        [viscosity]
+        type = "morris-1997"
+        dynamic_viscosity = 0.01
+    "#;
+
+    #[test]
+    fn a_periodic_3d_flow_has_the_same_bits_on_any_number_of_ranks_with_every_solver() {
+        for method in ["wcsph", "dfsph", "iisph", "pcisph"] {
+            let text = format!("{PERIODIC_3D}\n[solver]\nmethod = \"{method}\"\n");
+            let scene = Scene::parse(&text, "periodic 3D box").unwrap();
+            check_scene_identity::<3>(&scene, &format!("periodic 3D box, {method}"), 20, Some(9));
         }
     }
 

@@ -68,6 +68,9 @@ pub struct SolveSettings {
     pub min_iterations: u32,
     /// Iterations each solve takes at most.
     pub max_iterations: u32,
+    /// The largest eigenvalue of the solves' operator on the particle
+    /// lattice ([`lattice_eigenvalue`]), which bounds the relaxation (0: not found).
+    pub lattice_eigenvalue: f64,
 }
 
 /// How one solve iterates: the method's choices (see the [module table](self)).
@@ -84,6 +87,63 @@ pub struct Iteration {
     /// not each particle's own.
     pub prototype_diagonal: bool,
 }
+
+/// The largest eigenvalue of the solves' operator `S⁻¹A` on the particle
+/// lattice of `D` dimensions at `H = ratio·dx`, from its Fourier symbol.
+///
+/// On the lattice `Σ_j ∇W_ij = 0`, so a pressure mode `k = e^{iq·x}` makes
+/// the compression `dt² |g(q)|² k` with `g(q) = Σ_j sin(q·d_j) ∇W(d_j)` over
+/// the lattice offsets `d_j`, and the diagonal is `S = Σ_j |∇W(d_j)|²` (the
+/// volumes cancel): `λ(q) = |g(q)|²/S`, here maximised over a grid of the
+/// Brillouin zone `[0, π/dx]^D` (the symbol is even in every component of
+/// `q`). Jacobi with relaxation `ω` converges where `ω λ_max < 2`; it is 2.1
+/// in 2D and 2.5 in 3D at `H = 2 dx`, measured on the solves' own passes by
+/// a test.
+pub fn lattice_eigenvalue<const D: usize>(kernel: impl Kernel, ratio: f64) -> f64 {
+    let reach = ratio.ceil() as i64;
+    let side = 2 * reach + 1;
+    let mut offsets: Vec<(Vector<D>, Vector<D>)> = Vec::new();
+    for flat in 0..side.pow(D as u32) {
+        let mut rest = flat;
+        let d = Vector::<D>::from_fn(|_| {
+            let n = (rest % side - reach) as f64;
+            rest /= side;
+            n
+        });
+        let r = d.norm();
+        if r > 0.0 && r < ratio {
+            offsets.push((d, d * (kernel.dw_dr::<D>(r, ratio) / r)));
+        }
+    }
+    let diagonal: f64 = offsets.iter().map(|(_, g)| g.norm_squared()).sum();
+    if diagonal <= 0.0 {
+        return 0.0;
+    }
+    // Enough points per axis to resolve the symbol's peak (a trigonometric
+    // polynomial of degree `reach`), with the wavelengths of 2, 3, 4, 6 and
+    // 8 spacings among them.
+    let points: usize = match D {
+        1 => 241,
+        2 => 49,
+        _ => 25,
+    };
+    let mut largest = 0.0f64;
+    for flat in 0..points.pow(D as u32) {
+        let mut rest = flat;
+        let q = Vector::<D>::from_fn(|_| {
+            let n = rest % points;
+            rest /= points;
+            std::f64::consts::PI * n as f64 / (points - 1) as f64
+        });
+        let g = offsets.iter().fold(Vector::<D>::zeros(), |g, (d, grad)| g + *grad * q.dot(*d).sin());
+        largest = largest.max(g.norm_squared() / diagonal);
+    }
+    largest
+}
+
+/// The largest `ω λ_max` a solve relaxes with: 5% from the limit 2 of
+/// convergence.
+pub const RELAXATION_MARGIN: f64 = 1.9;
 
 /// Iterations and errors of the solves.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -484,6 +544,13 @@ impl<const D: usize> Simulation<D> {
         Ok(report)
     }
 
+    /// The Jacobi relaxation of `how` for this scene: the method's, or less
+    /// where the lattice's largest eigenvalue would make it diverge.
+    pub(crate) fn relaxation(&self, how: Iteration) -> f64 {
+        let lambda = self.model.solve.lattice_eigenvalue;
+        if lambda > 0.0 { how.relaxation.min(RELAXATION_MARGIN / lambda) } else { how.relaxation }
+    }
+
     /// One projected Jacobi solve; the velocities become those of its last
     /// iterate. Returns the iterations taken and the final mean compression.
     fn solve<K: Kernel>(
@@ -525,6 +592,7 @@ impl<const D: usize> Simulation<D> {
         } else {
             0.0
         };
+        let relaxation = self.relaxation(how);
         let s = &mut self.incompressible;
         s.base.clear();
         s.base.extend_from_slice(&self.particles.velocity);
@@ -577,7 +645,7 @@ impl<const D: usize> Simulation<D> {
                 break error;
             }
             let (diagonal, residual) = (&s.diagonal, &s.residual);
-            let scale = how.relaxation / (dt * dt);
+            let scale = relaxation / (dt * dt);
             k[..owned].par_iter_mut().enumerate().for_each(|(i, k)| {
                 let d = if how.prototype_diagonal { prototype } else { diagonal[i] };
                 // Only compressed particles raise their pressure.

@@ -3,29 +3,40 @@ use crate::scene::Scene;
 
 /// A periodic box of fluid on the lattice, without walls or gravity.
 fn periodic_box(method: &str) -> Simulation<2> {
+    periodic_lattice::<2>(method, 2.0, 0.1)
+}
+
+/// A periodic box of fluid on the lattice in `D` dimensions at `H/dx =
+/// support_ratio`, without walls or gravity.
+fn periodic_lattice<const D: usize>(method: &str, support_ratio: f64, spacing: f64) -> Simulation<D> {
+    let corner = |v: f64| format!("[{}]", vec![v.to_string(); D].join(", "));
     let text = format!(
         r#"
-dimension = 2
+dimension = {D}
 end_time = 1.0
+gravity = {zero}
 [particles]
-spacing = 0.1
-support_ratio = 2.0
+spacing = {spacing}
+support_ratio = {support_ratio}
 kernel = "wendland-c2"
 [domain]
-min = [0.0, 0.0]
-max = [1.0, 1.0]
-periodic = [true, true]
+min = {zero}
+max = {one}
+periodic = {periodic}
 [[fluid]]
-min = [0.0, 0.0]
-max = [1.0, 1.0]
+min = {zero}
+max = {one}
 [viscosity]
 type = "none"
 [solver]
 method = "{method}"
-"#
+"#,
+        zero = corner(0.0),
+        one = corner(1.0),
+        periodic = format!("[{}]", vec!["true"; D].join(", "))
     );
     let scene = Scene::parse(&text, "box").unwrap();
-    Simulation::<2>::from_scene(&scene).unwrap()
+    Simulation::<D>::from_scene(&scene).unwrap()
 }
 
 /// The passes' inputs at the simulation's state.
@@ -79,25 +90,22 @@ fn diagonal_is_the_derivative_of_the_predicted_density() {
     }
 }
 
-/// The largest eigenvalue of `S⁻¹A` on a lattice, by power iteration: above
-/// 2, so that Jacobi with `ω = 1` diverges and `ω = ½` converges; the
-/// checkerboard is in the null space (it makes no force).
-#[test]
-fn jacobi_needs_relaxation() {
-    let mut sim = periodic_box("dfsph");
+/// The largest eigenvalue of `S⁻¹A` on the lattice of `sim`, by power
+/// iteration, and `S⁻¹A` applied to `probe`.
+fn largest_eigenvalue<const D: usize>(sim: &mut Simulation<D>, probe: &[f64]) -> (f64, Vec<f64>) {
     sim.incompressible_rates().unwrap();
     let kernel = crate::kernels::wendland::WendlandC2;
     let model = sim.pass_model(kernel);
     let n = sim.particles.len();
     let dt = 1e-3;
     // S⁻¹A k: the compression k makes, per unit of the diagonal.
-    let apply = |sim: &Simulation<2>, k: &[f64]| -> Vec<f64> {
+    let apply = |sim: &Simulation<D>, k: &[f64]| -> Vec<f64> {
         let s = &sim.incompressible;
         let inputs = inputs(sim);
         let base = vec![Vector::zeros(); n];
         let pressure =
             PressurePass { model: &model, lists: &sim.lists, inputs: &inputs, stiffness: k, base: &base, dt };
-        let u: Vec<Vector<2>> = (0..n).map(|i| passes::run(&pressure, i)).collect();
+        let u: Vec<Vector<D>> = (0..n).map(|i| passes::run(&pressure, i)).collect();
         let div = DivergencePass(&model, &sim.lists, &inputs, &u);
         (0..n).map(|i| -passes::run(&div, i) / (dt * s.diagonal[i])).collect()
     };
@@ -105,18 +113,65 @@ fn jacobi_needs_relaxation() {
     let mut k: Vec<f64> = (0..n).map(|i| (i as f64 * 0.618).fract() - 0.5).collect();
     let mut lambda = 0.0;
     for _ in 0..300 {
-        let y = apply(&sim, &k);
+        let y = apply(sim, &k);
         lambda = norm(&y) / norm(&k);
         k = y.iter().map(|v| v / norm(&y)).collect();
     }
-    assert!(lambda > 2.0 && bender2017::DENSITY_ITERATION.relaxation * lambda < 2.0, "largest eigenvalue {lambda}");
+    (lambda, apply(sim, probe))
+}
+
+/// The largest eigenvalue of `S⁻¹A` on a lattice, by power iteration: above
+/// 2, so that Jacobi with `ω = 1` diverges and `ω = ½` converges; the
+/// checkerboard is in the null space (it makes no force).
+#[test]
+fn jacobi_needs_relaxation() {
+    let mut sim = periodic_box("dfsph");
     let checkerboard: Vec<f64> = sim
         .particles
         .position
         .iter()
         .map(|x| if ((x[0] / 0.1).floor() + (x[1] / 0.1).floor()) as i64 % 2 == 0 { 1.0 } else { -1.0 })
         .collect();
-    assert!(norm(&apply(&sim, &checkerboard)) < 1e-12 * norm(&checkerboard));
+    let (lambda, applied) = largest_eigenvalue(&mut sim, &checkerboard);
+    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    assert!(lambda > 2.0 && bender2017::DENSITY_ITERATION.relaxation * lambda < 2.0, "largest eigenvalue {lambda}");
+    assert!(norm(&applied) < 1e-12 * norm(&checkerboard));
+}
+
+/// The relaxation of every method converges on the lattices of 1, 2 and 3
+/// dimensions at support ratios 2 and 3: `ω λ_max < 2`, with `λ_max` by power
+/// iteration on the passes equal to the lattice symbol's.
+#[test]
+fn every_relaxation_converges_in_every_dimension() {
+    fn check<const D: usize>(support_ratio: f64) {
+        for method in [SolverMethod::Dfsph, SolverMethod::Iisph, SolverMethod::Pcisph] {
+            // Boxes of ten and twelve sites a side: between them, modes near the symbol's peak.
+            let mut lambda = 0.0f64;
+            let mut sim = periodic_lattice::<D>(&method.to_string(), support_ratio, 0.1);
+            for sites in [10.0, 12.0] {
+                sim = periodic_lattice::<D>(&method.to_string(), support_ratio, 1.0 / sites);
+                let n = sim.particles.len();
+                lambda = lambda.max(largest_eigenvalue(&mut sim, &vec![0.0; n]).0);
+            }
+            let omega = sim.relaxation(iteration(method));
+            let symbol = sim.model.solve.lattice_eigenvalue;
+            eprintln!(
+                "{D}D, H/dx = {support_ratio}, {method}: λ_max = {lambda:.4} (symbol {symbol:.4}), ω = {omega:.3}"
+            );
+            // The symbol bounds every mode of the box (to its grid's resolution),
+            // and the box has modes near its peak.
+            assert!(
+                lambda <= symbol * (1.0 + 1e-3) && lambda >= 0.97 * symbol,
+                "{D}D, H/dx = {support_ratio}: symbol {symbol} against power iteration {lambda}"
+            );
+            assert!(omega * lambda < 1.95, "{D}D, H/dx = {support_ratio}, {method}: ω λ_max = {}", omega * lambda);
+        }
+    }
+    for ratio in [2.0, 3.0] {
+        check::<1>(ratio);
+        check::<2>(ratio);
+        check::<3>(ratio);
+    }
 }
 
 /// A small tank with walls and gravity, its fluid disordered a little.
