@@ -10,6 +10,7 @@ fn periodic_box(method: &str) -> Simulation<2> {
 /// support_ratio`, without walls or gravity.
 fn periodic_lattice<const D: usize>(method: &str, support_ratio: f64, spacing: f64) -> Simulation<D> {
     let corner = |v: f64| format!("[{}]", vec![v.to_string(); D].join(", "));
+    let periodic = format!("[{}]", vec!["true"; D].join(", "));
     let text = format!(
         r#"
 dimension = {D}
@@ -33,7 +34,6 @@ method = "{method}"
 "#,
         zero = corner(0.0),
         one = corner(1.0),
-        periodic = format!("[{}]", vec!["true"; D].join(", "))
     );
     let scene = Scene::parse(&text, "box").unwrap();
     Simulation::<D>::from_scene(&scene).unwrap()
