@@ -27,8 +27,8 @@ run() { # NAME COMMAND…: one run into its own folder; prints wall_s
 declare -A times
 for r in $(seq "$R"); do
     times[default]+="$(run default "$work/sph-default" --threads 2) "
-    times[mpi1x2]+="$(run mpi1x2 "${mpirun[@]}" -n 1 "$work/sph-mpi" --threads 2) "
-    times[mpi2x1]+="$(run mpi2x1 "${mpirun[@]}" -n 2 "$work/sph-mpi" --threads 1) "
+    times[mpi1x2]+="$(run mpi1x2 "${mpirun[@]}" --bind-to none -n 1 "$work/sph-mpi" --threads 2) "
+    times[mpi2x1]+="$(run mpi2x1 "${mpirun[@]}" --bind-to core -n 2 "$work/sph-mpi" --threads 1) "
 done
 python3 - "$SCENE" "$END" "${times[default]}" "${times[mpi1x2]}" "${times[mpi2x1]}" <<'EOF'
 import statistics, sys

@@ -77,8 +77,9 @@ pub trait PerParticle<const D: usize> {
 
 /// Keeps particles `order[0], order[1], …` in that order, in every array.
 pub fn select<const D: usize>(set: &mut impl PerParticle<D>, order: &[usize]) {
-    fn keep<T: Copy>(field: &mut Vec<T>, order: &[usize]) {
-        *field = order.iter().map(|&i| field[i]).collect();
+    fn keep<T: Copy + Send + Sync>(field: &mut Vec<T>, order: &[usize]) {
+        use rayon::prelude::*;
+        *field = order.par_iter().with_min_len(4096).map(|&i| field[i]).collect();
     }
     for field in set.fields_mut() {
         match field {

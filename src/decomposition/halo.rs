@@ -3,6 +3,7 @@
 use super::{KeyGrid, Partition};
 use crate::comm::Communicator;
 use crate::fields::{PerParticle, pack, select, unpack};
+use rayon::prelude::*;
 
 /// Sends every particle of `set` to the owner of its cell and appends the
 /// particles others send here; afterwards the set is sorted by (key, id).
@@ -14,7 +15,7 @@ pub fn migrate<const D: usize>(
     set: &mut impl PerParticle<D>,
 ) -> usize {
     let me = comm.rank();
-    let keys: Vec<u64> = set.positions().iter().map(|&x| grid.key_of(x)).collect();
+    let keys: Vec<u64> = set.positions().par_iter().with_min_len(4096).map(|&x| grid.key_of(x)).collect();
     let mut leaving = vec![Vec::new(); comm.size()];
     let mut staying = Vec::with_capacity(set.len());
     for (i, &key) in keys.iter().enumerate() {
@@ -29,7 +30,9 @@ pub fn migrate<const D: usize>(
     let messages: Vec<Vec<u8>> =
         leaving.iter().map(|indices| if indices.is_empty() { Vec::new() } else { pack(set, indices) }).collect();
     let received = comm.all_to_all(messages);
-    select(set, &staying);
+    if left > 0 {
+        select(set, &staying);
+    }
     for message in &received {
         unpack(set, message);
     }
@@ -39,12 +42,13 @@ pub fn migrate<const D: usize>(
 
 /// Sorts a set by (cell key, id).
 fn sort_by_key_and_id<const D: usize>(grid: &KeyGrid<D>, set: &mut impl PerParticle<D>) {
+    let (positions, ids) = (set.positions(), set.ids());
     let mut order: Vec<(u64, u64, usize)> =
-        set.positions().iter().zip(set.ids()).enumerate().map(|(i, (&x, &id))| (grid.key_of(x), id, i)).collect();
-    if order.windows(2).all(|w| (w[0].0, w[0].1) <= (w[1].0, w[1].1)) {
+        (0..set.len()).into_par_iter().with_min_len(4096).map(|i| (grid.key_of(positions[i]), ids[i], i)).collect();
+    if order.par_windows(2).all(|w| (w[0].0, w[0].1) <= (w[1].0, w[1].1)) {
         return;
     }
-    order.sort_unstable();
+    order.par_sort_unstable();
     let order: Vec<usize> = order.into_iter().map(|(_, _, i)| i).collect();
     select(set, &order);
 }
