@@ -43,10 +43,9 @@ fn the_incompressible_solvers_on_several_ranks_write_the_serial_files() {
 }
 
 #[test]
-fn a_periodic_run_on_several_ranks_writes_the_serial_files() {
+fn a_periodic_run_remeshed_every_step_on_several_ranks_writes_the_serial_files() {
     let dir = tempfile::tempdir().unwrap();
-    let scene =
-        ["taylor-green-2d", "--set", "particles.spacing=0.025", "--set", "remeshing.every=0", "--end-time", "0.05"];
+    let scene = ["taylor-green-2d", "--set", "particles.spacing=0.025", "--end-time", "0.05"];
     let expected = run_into(&dir.path().join("serial"), &scene);
     let mut args = scene.to_vec();
     args.extend(["--ranks", "4"]);
@@ -100,7 +99,6 @@ fn what_cannot_run_on_several_ranks_is_refused() {
     for (args, says) in [
         (vec!["run", "sod-1d", "--ranks", "2"], "gas scenes run on one rank"),
         (vec!["run", "dam-break-2d", "--ranks", "0"], "from 1 to 64"),
-        (vec!["run", "taylor-green-2d", "--ranks", "2"], "remeshing.every = 0"),
     ] {
         let out = sph(&args);
         assert_eq!(out.status.code(), Some(2), "{args:?}");

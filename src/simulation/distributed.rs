@@ -39,6 +39,8 @@ pub(crate) trait Ranks<const D: usize> {
     fn detach_ghosts(&mut self, sim: &mut Simulation<D>);
     /// Merges every rank's exact sums and counts: each then holds the totals.
     fn sum(&self, sums: &mut [ExactSum], counts: &mut [u64]);
+    /// Whether this rank owns the point `x` (its cell's key is in its range).
+    fn owns(&self, x: Vector<D>) -> bool;
     /// Element-wise maxima over the ranks.
     fn max(&self, values: &mut [f64]);
     /// Every rank reports how its part went; all get the first failure, or `Ok`.
@@ -70,6 +72,9 @@ impl<const D: usize> Ranks<D> for OneRank {
     fn share_field(&mut self, _field: FieldMut<'_, D>) {}
     fn detach_ghosts(&mut self, _sim: &mut Simulation<D>) {}
     fn sum(&self, _sums: &mut [ExactSum], _counts: &mut [u64]) {}
+    fn owns(&self, _x: Vector<D>) -> bool {
+        true
+    }
     fn max(&self, _values: &mut [f64]) {}
     fn agree_on(&self, local: Result<(), SimulationError>) -> Result<(), SimulationError> {
         local
@@ -140,6 +145,10 @@ impl<C: Communicator, const D: usize> Ranks<D> for Link<'_, C, D> {
         }
     }
 
+    fn owns(&self, x: Vector<D>) -> bool {
+        self.partition.owner(self.grid.key_of(x)) == self.comm.rank()
+    }
+
     fn max(&self, values: &mut [f64]) {
         self.comm.all_reduce_max_f64(values);
     }
@@ -206,17 +215,15 @@ impl<'c, C: Communicator, const D: usize> Distributed<'c, C, D> {
 
     /// Keeps the particles of this rank's key range of the whole set `sim`.
     fn split(comm: &'c C, mut sim: Simulation<D>) -> Result<Self, super::BuildError> {
-        let reach = sim.model.support_radius;
+        // Ghosts reach the particles a node of the remeshing lattice sums, too.
+        let remeshing =
+            if sim.model.remesh_every > 0 { super::remesh::remesh_reach::<D>(sim.model.spacing) } else { 0.0 };
+        let reach = sim.model.support_radius.max(remeshing);
         let grid = KeyGrid::new(&sim.domain, reach)?;
         let halo = Halo { send: Vec::new(), receive_from: Vec::new() };
         if comm.size() == 1 {
             let partition = Partition::all_on_first(1);
             return Ok(Self { sim, link: Link { comm, grid, partition, halo, reach, owned: 0, reached: 1.0 } });
-        }
-        if sim.model.remesh_every > 0 {
-            return Err(super::BuildError::NotDistributed(
-                "a run on several ranks does not remesh for now: set remeshing.every = 0".into(),
-            ));
         }
         let n = sim.particles.len();
         let active: Vec<bool> = sim.wall.iter().map(|w| !w).collect();
@@ -472,6 +479,13 @@ mod tests {
     #[test]
     fn a_periodic_flow_has_the_same_bits_on_any_number_of_ranks() {
         check_identity::<2>("taylor-green-2d", &["particles.spacing=0.025", "remeshing.every=0"], 50, None);
+    }
+
+    #[test]
+    fn remeshing_gives_the_same_bits_on_any_number_of_ranks() {
+        for every in ["remeshing.every=1", "remeshing.every=3"] {
+            check_identity::<2>("taylor-green-2d", &["particles.spacing=0.025", every], 30, Some(7));
+        }
     }
 
     #[test]

@@ -362,15 +362,15 @@ impl<const D: usize> Simulation<D> {
         self.dt = dt;
         ranks.agree(self.check())?;
         self.timings.integrate += start.elapsed().as_secs_f64();
-        if ranks.distributed() {
-            // Each rank's particles are kept in (key, id) order as they migrate.
-            return Ok(report);
-        }
         if self.model.remesh_every > 0 && self.step.is_multiple_of(self.model.remesh_every) {
             let lattice = std::mem::take(&mut self.lattice);
-            let result = self.remesh(&lattice);
+            let result = self.remesh(&lattice, ranks);
             self.lattice = lattice;
             result?;
+            return Ok(report);
+        }
+        if ranks.distributed() {
+            // Each rank's particles are kept in (key, id) order as they migrate.
             return Ok(report);
         }
         if self.model.reorder_every > 0 && self.step.is_multiple_of(self.model.reorder_every) && self.reorder() {

@@ -20,6 +20,7 @@ use std::time::Instant;
 
 impl<const D: usize> Simulation<D> {
     /// Recomputes every rate for the current positions, velocities and densities.
+    #[cfg(test)]
     pub(crate) fn compute_rates(&mut self) -> Result<(), SimulationError> {
         self.compute_rates_with(&mut super::OneRank)
     }

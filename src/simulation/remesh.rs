@@ -13,7 +13,7 @@
 //! fluid only. The remeshed particles' densities are their masses over the
 //! lattice volume, and their rates are computed at once.
 
-use super::Simulation;
+use super::{Ranks, Simulation};
 use crate::math::Vector;
 use rayon::prelude::*;
 
@@ -31,19 +31,34 @@ pub fn m4_prime(s: f64) -> f64 {
 }
 
 impl<const D: usize> Simulation<D> {
-    /// Interpolates mass and momentum onto the lattice `nodes` (spacing
-    /// `dx`), which become the particles. The neighbour lists are stale after.
-    pub(crate) fn remesh(&mut self, nodes: &[Vector<D>]) -> Result<(), super::SimulationError> {
+    /// Interpolates mass and momentum onto the lattice `lattice` (spacing
+    /// `dx`): the nodes this rank owns become its particles, each with its
+    /// node's index as id, and their rates are computed.
+    pub(crate) fn remesh(
+        &mut self,
+        lattice: &[Vector<D>],
+        ranks: &mut dyn Ranks<D>,
+    ) -> Result<(), super::SimulationError> {
         let dx = self.model.spacing;
         let domain = self.domain;
-        // A search reaching the corners of the 4×4(×4) M4′ support.
-        let reach = 2.0 * dx * (D as f64).sqrt() * (1.0 + 1e-9);
+        let reach = remesh_reach::<D>(dx);
         let mut search = crate::neighbours::NeighbourSearch::new(
             crate::neighbours::Method::FASTEST,
             domain,
             reach.min(0.999 * domain.max_radius()),
         )?;
-        search.update_in_id_order(&self.particles.position, &self.particles.id, None)?;
+        // Every particle within the reach of an owned node, ghosts included,
+        // on the cells of the whole set: each node sums the particles in the
+        // order a single process would.
+        ranks.attach_ghosts(self, true);
+        let searched = search.update_in_id_order(&self.particles.position, &self.particles.id, self.whole);
+        let searched = ranks.agree(searched.map_err(|e| self.search_error(e)));
+        if searched.is_err() {
+            ranks.detach_ghosts(self);
+        }
+        searched?;
+        let (ids, nodes): (Vec<u64>, Vec<Vector<D>>) =
+            lattice.iter().enumerate().filter(|(_, x)| ranks.owns(**x)).map(|(k, &x)| (k as u64, x)).unzip();
         let p = &self.particles;
         let new: Vec<(f64, Vector<D>)> = nodes
             .par_iter()
@@ -59,14 +74,15 @@ impl<const D: usize> Simulation<D> {
                 (mass, momentum)
             })
             .collect();
+        ranks.detach_ghosts(self);
         let n = nodes.len();
         let rho0 = self.model.rest_density;
         let eos = self.model.eos;
         let p = &mut self.particles;
-        p.position = nodes.to_vec();
+        p.position = nodes;
         p.mass = new.iter().map(|&(m, _)| m).collect();
         p.velocity = new.iter().map(|&(m, mv)| if m > 0.0 { mv / m } else { Vector::zeros() }).collect();
-        p.id = (0..n as u64).collect();
+        p.id = ids;
         // A lattice particle fills dx^D: its density is its mass over that volume
         // (the summation density replaces it at once; the continuity equation starts from it).
         let volume = self.model.particle_volume();
@@ -81,8 +97,13 @@ impl<const D: usize> Simulation<D> {
         self.wall_depth = vec![0.0; n];
         self.rates_current = false;
         // The rates of the remeshed state, so that a frame written now shows it.
-        self.compute_rates()
+        self.compute_rates_with(ranks)
     }
+}
+
+/// The reach of remeshing: the corners of the 4×4(×4) M4′ support of a node.
+pub(crate) fn remesh_reach<const D: usize>(spacing: f64) -> f64 {
+    2.0 * spacing * (D as f64).sqrt() * (1.0 + 1e-9)
 }
 
 #[cfg(test)]
