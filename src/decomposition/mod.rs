@@ -22,6 +22,7 @@
 
 mod halo;
 mod keys;
+pub(crate) mod link;
 mod report;
 
 pub use halo::{Halo, migrate};

@@ -56,6 +56,7 @@ fn same_dimension<const A: usize, const B: usize>(p: GasParticles<A>) -> GasPart
         internal_energy: p.internal_energy,
         fixed: p.fixed,
         smoothing_length: p.smoothing_length,
+        id: p.id,
     }
 }
 

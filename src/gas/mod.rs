@@ -31,17 +31,22 @@
 
 pub mod balsara1995;
 pub mod build;
+mod distributed;
 pub mod morris_monaghan1997;
 pub mod price2008;
 mod state;
 
 use crate::domain::Domain;
+use crate::fields::FieldMut;
 use crate::kernels::{Kernel, ScaledKernel};
 use crate::math::Vector;
-use crate::neighbours::{Method, NeighbourLists, NeighbourSearch, Reach, SearchError, fill_adaptive_lists};
+use crate::neighbours::{Method, NeighbourLists, NeighbourSearch, Reach, SearchError, Whole, fill_adaptive_lists_of};
 use crate::physics::springel_hernquist2002::{
-    self as grad_h, SUPPORT_PER_H, SmoothingLengthError, SmoothingLengthSettings,
+    self as grad_h, Among, SUPPORT_PER_H, SmoothingLengthError, SmoothingLengthSettings, Unsolved,
 };
+use crate::simulation::OneRank;
+pub use distributed::GasDistributed;
+use distributed::GasRanks;
 use rayon::prelude::*;
 use std::fmt;
 
@@ -105,6 +110,8 @@ pub struct GasParticles<const D: usize> {
     pub fixed: Vec<bool>,
     /// Smoothing lengths `h` (support `H = 2h`); on input, the first guesses.
     pub smoothing_length: Vec<f64>,
+    /// Stable ids, distinct (`0, 1, …` in the order of [`push`](Self::push)).
+    pub id: Vec<u64>,
 }
 
 impl<const D: usize> GasParticles<D> {
@@ -127,6 +134,7 @@ impl<const D: usize> GasParticles<D> {
         self.internal_energy.push(u);
         self.fixed.push(false);
         self.smoothing_length.push(h);
+        self.id.push(self.id.len() as u64);
     }
 }
 
@@ -139,6 +147,15 @@ pub enum GasError {
     SmoothingLength(SmoothingLengthError),
     /// The search refused the positions or the radius.
     Search(SearchError),
+    /// Another rank failed; its failure is the one reported.
+    Elsewhere,
+    /// A failure on another rank, as this rank learns of it.
+    OnRank {
+        /// The rank that failed.
+        rank: usize,
+        /// Its message.
+        message: String,
+    },
     /// The run became non-physical (negative energy, non-finite values).
     Unphysical {
         /// Simulated time.
@@ -154,6 +171,8 @@ impl fmt::Display for GasError {
             GasError::Invalid(what) => write!(f, "{what}"),
             GasError::SmoothingLength(e) => write!(f, "{e}"),
             GasError::Search(e) => write!(f, "neighbour search: {e}"),
+            GasError::Elsewhere => write!(f, "another rank failed"),
+            GasError::OnRank { rank, message } => write!(f, "rank {rank}: {message}"),
             GasError::Unphysical { time, what } => write!(f, "at t = {time}: {what}; try a smaller cfl"),
         }
     }
@@ -181,50 +200,101 @@ pub struct GasSimulation<K: Kernel, const D: usize> {
     pub alpha: Vec<f64>,
     /// `∇·v_i`.
     pub divergence: Vec<f64>,
+    /// `|∇×v_i|`.
+    pub curl: Vec<f64>,
     /// The entropy functions `A_i = P_i/ρ_i^γ` the entropy variant evolves
     /// (empty otherwise).
     pub entropy: Vec<f64>,
-    rates: Vec<Rates<D>>,
+    rates: Rates<D>,
+    /// The velocities, thermal variables and viscosities at the end of a
+    /// step, predicted for its rates.
+    predicted: Predicted<D>,
     lists: NeighbourLists,
+    /// Copies of other ranks' particles after the owned ones, during a step.
+    ghosts: usize,
+    /// The whole set across ranks, which sizes the searches' cells (`None`:
+    /// these particles are the whole).
+    whole: Option<Whole<D>>,
     /// Simulated time.
     pub time: f64,
     /// Steps taken.
     pub steps: u64,
 }
 
+/// The rates of every particle.
+#[derive(Clone, Debug, Default, PartialEq)]
+struct Rates<const D: usize> {
+    acceleration: Vec<Vector<D>>,
+    energy: Vec<f64>,
+    /// The part of `du/dt` from viscosity and conduction.
+    heating: Vec<f64>,
+    alpha: Vec<f64>,
+    /// The largest signal speed over the neighbours.
+    signal: Vec<f64>,
+}
+
+impl<const D: usize> Rates<D> {
+    fn zeros(n: usize) -> Self {
+        Self {
+            acceleration: vec![Vector::zeros(); n],
+            energy: vec![0.0; n],
+            heating: vec![0.0; n],
+            alpha: vec![0.0; n],
+            signal: vec![0.0; n],
+        }
+    }
+}
+
 /// The rates of one particle.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-struct Rates<const D: usize> {
+struct Rate<const D: usize> {
     acceleration: Vector<D>,
     energy: f64,
-    /// The part of `du/dt` from viscosity and conduction.
     heating: f64,
     alpha: f64,
-    /// The largest signal speed over the neighbours.
     signal: f64,
+}
+
+/// What a rate evaluation is given besides the positions.
+#[derive(Clone, Debug, Default, PartialEq)]
+struct Predicted<const D: usize> {
+    velocity: Vec<Vector<D>>,
+    /// `u`, or `A` in the entropy variant (see [`Thermal`]).
+    thermal: Vec<f64>,
+    alpha: Vec<f64>,
 }
 
 impl<K: Kernel, const D: usize> GasSimulation<K, D> {
     /// A gas of `particles` in `domain`; finds the smoothing lengths,
-    /// densities and rates of the start.
+    /// densities and rates of the start. Particles without ids get
+    /// `0, 1, …` in their order.
     pub fn new(
         kernel: K,
         domain: Domain<D>,
         settings: GasSettings,
-        particles: GasParticles<D>,
+        mut particles: GasParticles<D>,
     ) -> Result<Self, GasError> {
         check_settings(&settings)?;
         let n = particles.len();
+        if particles.id.is_empty() {
+            particles.id = (0..n as u64).collect();
+        }
         for (name, len) in [
             ("velocity", particles.velocity.len()),
             ("mass", particles.mass.len()),
             ("internal_energy", particles.internal_energy.len()),
             ("fixed", particles.fixed.len()),
             ("smoothing_length", particles.smoothing_length.len()),
+            ("id", particles.id.len()),
         ] {
             if len != n {
                 return Err(GasError::Invalid(format!("{len} values of {name} for {n} particles")));
             }
+        }
+        let mut sorted = particles.id.clone();
+        sorted.sort_unstable();
+        if let Some(w) = sorted.windows(2).find(|w| w[0] == w[1]) {
+            return Err(GasError::Invalid(format!("the id {} is given to two particles", w[0])));
         }
         for i in 0..n {
             let (m, u) = (particles.mass[i], particles.internal_energy[i]);
@@ -247,16 +317,17 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
             sound_speed: vec![0.0; n],
             alpha,
             divergence: vec![0.0; n],
+            curl: vec![0.0; n],
             entropy: Vec::new(),
-            rates: vec![Rates::default(); n],
+            rates: Rates::zeros(n),
+            predicted: Predicted::default(),
             lists: NeighbourLists::new(),
+            ghosts: 0,
+            whole: None,
             time: 0.0,
             steps: 0,
         };
-        let velocity = sim.particles.velocity.clone();
-        let (u, alpha) = (sim.particles.internal_energy.clone(), sim.alpha.clone());
-        sim.compute_rates(&velocity, Thermal::Energy(&u), &alpha)?;
-        sim.entropy_from_energy();
+        sim.rates_of_current_state()?;
         Ok(sim)
     }
 
@@ -274,31 +345,35 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
             }
             p.internal_energy[i] = value / ((g - 1.0) * self.density[i]);
         }
-        let velocity = p.velocity.clone();
-        let (u, alpha) = (p.internal_energy.clone(), self.alpha.clone());
-        self.compute_rates(&velocity, Thermal::Energy(&u), &alpha)?;
-        self.entropy_from_energy();
-        Ok(())
+        self.rates_of_current_state()
     }
 
-    /// In the entropy variant, `A_i` from `u_i` and `ρ_i`.
-    fn entropy_from_energy(&mut self) {
+    /// The rates of the current velocities, internal energies and
+    /// viscosities (in one process), and in the entropy variant `A_i` from
+    /// `u_i` and `ρ_i`.
+    fn rates_of_current_state(&mut self) -> Result<(), GasError> {
+        self.predicted = Predicted {
+            velocity: self.particles.velocity.clone(),
+            thermal: self.particles.internal_energy.clone(),
+            alpha: self.alpha.clone(),
+        };
+        self.compute_rates(Thermal::Energy, &mut OneRank)?;
         if self.settings.entropy {
             let g = self.settings.gamma;
             let u = &self.particles.internal_energy;
             self.entropy = u.iter().zip(&self.density).map(|(u, rho)| (g - 1.0) * u / rho.powf(g - 1.0)).collect();
         }
+        Ok(())
     }
 
     /// The rate of the evolved thermal variable of particle `i`: `du/dt`, or
     /// in the entropy variant `dA/dt = (γ − 1) ρ^(1−γ) · heating`.
     fn thermal_rate(&self, i: usize) -> f64 {
-        let r = &self.rates[i];
         if self.settings.entropy {
             let g = self.settings.gamma;
-            (g - 1.0) * r.heating / self.density[i].powf(g - 1.0)
+            (g - 1.0) * self.rates.heating[i] / self.density[i].powf(g - 1.0)
         } else {
-            r.energy
+            self.rates.energy[i]
         }
     }
 
@@ -314,19 +389,28 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
 
     /// The next time step, at most what is left to `end_time`.
     pub fn next_dt(&self, end_time: f64) -> f64 {
+        self.next_dt_with(end_time, &OneRank)
+    }
+
+    /// [`next_dt`](Self::next_dt) over every rank's particles.
+    fn next_dt_with(&self, end_time: f64, ranks: &dyn GasRanks<K, D>) -> f64 {
         let s = &self.settings;
         let p = &self.particles;
+        let r = &self.rates;
         let dt = (0..p.len())
             .filter(|&i| !p.fixed[i])
             .map(|i| {
                 let h = p.smoothing_length[i];
-                let r = &self.rates[i];
-                let courant = if r.signal > 0.0 { s.cfl * h / r.signal } else { f64::INFINITY };
-                let a = r.acceleration.norm();
+                let courant = if r.signal[i] > 0.0 { s.cfl * h / r.signal[i] } else { f64::INFINITY };
+                let a = r.acceleration[i].norm();
                 let force = if a > 0.0 { s.force * (h / a).sqrt() } else { f64::INFINITY };
                 courant.min(force)
             })
             .fold(f64::INFINITY, f64::min);
+        // The smallest over the ranks, as the largest of the negatives.
+        let mut negative = [-dt];
+        ranks.max(&mut negative);
+        let dt = -negative[0];
         let left = end_time - self.time;
         // Land on end_time exactly, without a sliver of a last step.
         if dt >= left {
@@ -340,7 +424,13 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
 
     /// One kick–drift–kick step towards `end_time`; returns the step taken.
     pub fn step(&mut self, end_time: f64) -> Result<f64, GasError> {
-        let dt = self.next_dt(end_time);
+        self.step_with(end_time, &mut OneRank)
+    }
+
+    /// [`step`](Self::step) of this rank's particles, with the others'
+    /// through `ranks` (collective).
+    fn step_with(&mut self, end_time: f64, ranks: &mut dyn GasRanks<K, D>) -> Result<f64, GasError> {
+        let dt = self.next_dt_with(end_time, ranks);
         if !(dt > 0.0 && dt.is_finite()) {
             return Err(GasError::Unphysical { time: self.time, what: format!("the time step is {dt}") });
         }
@@ -351,40 +441,46 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
         let n = self.particles.len();
         let thermal_rates: Vec<f64> = (0..n).map(|i| self.thermal_rate(i)).collect();
         // Kick ½ dt, drift dt, and the predicted v, thermal variable, α at t + dt.
-        let mut predicted_v = vec![Vector::zeros(); n];
-        let mut predicted_thermal = vec![0.0; n];
-        let mut predicted_alpha = self.alpha.clone();
+        let mut predicted =
+            Predicted { velocity: vec![Vector::zeros(); n], thermal: vec![0.0; n], alpha: self.alpha.clone() };
         {
             let p = &mut self.particles;
-            let rates = &self.rates;
+            let acceleration = &self.rates.acceleration;
+            let alpha_rate = &self.rates.alpha;
             let thermal = if entropy { &mut self.entropy } else { &mut p.internal_energy };
             for i in 0..n {
                 if p.fixed[i] {
-                    predicted_v[i] = p.velocity[i];
-                    predicted_thermal[i] = thermal[i];
+                    predicted.velocity[i] = p.velocity[i];
+                    predicted.thermal[i] = thermal[i];
                     continue;
                 }
-                let r = &rates[i];
-                p.velocity[i] += r.acceleration * half;
+                p.velocity[i] += acceleration[i] * half;
                 thermal[i] += thermal_rates[i] * half;
                 p.position[i] = self.domain.wrap(p.position[i] + p.velocity[i] * dt);
-                predicted_v[i] = p.velocity[i] + r.acceleration * half;
-                predicted_thermal[i] = thermal[i] + thermal_rates[i] * half;
+                predicted.velocity[i] = p.velocity[i] + acceleration[i] * half;
+                predicted.thermal[i] = thermal[i] + thermal_rates[i] * half;
                 if switch {
-                    self.alpha[i] = (self.alpha[i] + r.alpha * half).clamp(lo, hi);
-                    predicted_alpha[i] = (self.alpha[i] + r.alpha * half).clamp(lo, hi);
+                    self.alpha[i] = (self.alpha[i] + alpha_rate[i] * half).clamp(lo, hi);
+                    predicted.alpha[i] = (self.alpha[i] + alpha_rate[i] * half).clamp(lo, hi);
                 }
             }
         }
-        let predicted =
-            if entropy { Thermal::Entropy(&predicted_thermal) } else { Thermal::Energy(&predicted_thermal) };
-        self.compute_rates(&predicted_v, predicted, &predicted_alpha)?;
+        self.predicted = predicted;
+        let p = &self.particles;
+        let lost = (0..n).find(|&i| !p.position[i].is_finite()).map(|i| GasError::Unphysical {
+            time: self.time + dt,
+            what: format!("particle {} is at {:?}", p.id[i], p.position[i]),
+        });
+        ranks.agree_on(lost.map_or(Ok(()), Err))?;
+        self.compute_rates(if entropy { Thermal::Entropy } else { Thermal::Energy }, ranks)?;
+        // The particles of this rank now (some may have moved to another).
+        let n = self.particles.len();
         let thermal_rates: Vec<f64> = (0..n).map(|i| self.thermal_rate(i)).collect();
         let g = self.settings.gamma;
         let p = &mut self.particles;
+        let mut failure = None;
         for i in (0..n).filter(|&i| !p.fixed[i]) {
-            let r = &self.rates[i];
-            p.velocity[i] += r.acceleration * half;
+            p.velocity[i] += self.rates.acceleration[i] * half;
             if entropy {
                 self.entropy[i] += thermal_rates[i] * half;
                 p.internal_energy[i] = self.entropy[i] * self.density[i].powf(g - 1.0) / (g - 1.0);
@@ -392,19 +488,20 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
                 p.internal_energy[i] += thermal_rates[i] * half;
             }
             if switch {
-                self.alpha[i] = (self.alpha[i] + r.alpha * half).clamp(lo, hi);
+                self.alpha[i] = (self.alpha[i] + self.rates.alpha[i] * half).clamp(lo, hi);
             }
             let finite = p.velocity[i].is_finite() && p.position[i].is_finite();
-            if !(finite && p.internal_energy[i] > 0.0) {
-                return Err(GasError::Unphysical {
+            if !(finite && p.internal_energy[i] > 0.0) && failure.is_none() {
+                failure = Some(GasError::Unphysical {
                     time: self.time + dt,
                     what: format!(
-                        "particle {i} has internal energy {} and velocity {:?}",
-                        p.internal_energy[i], p.velocity[i]
+                        "particle {} has internal energy {} and velocity {:?}",
+                        p.id[i], p.internal_energy[i], p.velocity[i]
                     ),
                 });
             }
         }
+        ranks.agree_on(failure.map_or(Ok(()), Err))?;
         self.time += dt;
         self.steps += 1;
         Ok(dt)
@@ -425,21 +522,64 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
     }
 
     /// Smoothing lengths, densities, pressures, and the rates at the current
-    /// positions with the velocities `v`, the thermal variable and the
-    /// viscosities `alpha`.
-    fn compute_rates(&mut self, v: &[Vector<D>], thermal: Thermal, alpha: &[f64]) -> Result<(), GasError> {
+    /// positions with the predicted velocities, thermal variables and
+    /// viscosities: this rank's particles, with ghosts of the others' present
+    /// while they are computed (collective).
+    fn compute_rates(&mut self, thermal: Thermal, ranks: &mut dyn GasRanks<K, D>) -> Result<(), GasError> {
+        // The ghosts cover the first round of the smoothing-length search.
+        let mut largest_h = [self.particles.smoothing_length.iter().copied().fold(0.0, f64::max)];
+        ranks.max(&mut largest_h);
+        ranks.attach_ghosts(self, grad_h::first_reach(largest_h[0]));
+        let result = self.rates_among_ghosts(thermal, ranks);
+        ranks.detach_ghosts(self);
+        ranks.agree_on(result)
+    }
+
+    /// [`compute_rates`](Self::compute_rates) with the ghosts attached.
+    fn rates_among_ghosts(&mut self, thermal: Thermal, ranks: &mut dyn GasRanks<K, D>) -> Result<(), GasError> {
         let s = self.settings;
-        let p = &mut self.particles;
-        let found = grad_h::solve(self.kernel, s.smoothing, &self.domain, &p.position, &p.mass, &p.smoothing_length)
-            .map_err(GasError::SmoothingLength)?;
-        p.smoothing_length = found.h;
-        self.density = found.density;
-        self.omega = found.omega;
+        let owned = self.particles.len() - self.ghosts;
+        let found = loop {
+            let solved = {
+                let p = &self.particles;
+                let gather = &*ranks;
+                let largest = |x: f64| {
+                    let mut value = [x];
+                    gather.max(&mut value);
+                    value[0]
+                };
+                let among = Among { owned, ids: &p.id, whole: self.whole, reach: ranks.reach(), largest: &largest };
+                grad_h::solve_among(
+                    self.kernel,
+                    s.smoothing,
+                    &self.domain,
+                    &p.position,
+                    &p.mass,
+                    &p.smoothing_length,
+                    &among,
+                )
+            };
+            match solved {
+                Ok(found) => break found,
+                // Every rank's search reaches beyond its ghosts at once: widen the halo
+                // with room to spare, and solve again.
+                Err(Unsolved::BeyondReach(radius)) => ranks.widen(self, 2.0 * radius),
+                Err(Unsolved::Failed(e)) => return Err(GasError::SmoothingLength(e)),
+                Err(Unsolved::Elsewhere) => return Err(GasError::Elsewhere),
+            }
+        };
+        self.particles.smoothing_length[..owned].copy_from_slice(&found.h);
+        self.density[..owned].copy_from_slice(&found.density);
+        self.omega[..owned].copy_from_slice(&found.omega);
+        // The ghosts' smoothing lengths, densities and factors, from their owners.
+        ranks.share(self);
         let g = s.gamma;
+        let p = &self.particles;
         let energies: Vec<f64>;
         let u = match thermal {
-            Thermal::Energy(u) => u,
-            Thermal::Entropy(a) => {
+            Thermal::Energy => &self.predicted.thermal,
+            Thermal::Entropy => {
+                let a = &self.predicted.thermal;
                 energies = a.iter().zip(&self.density).map(|(a, rho)| a * rho.powf(g - 1.0) / (g - 1.0)).collect();
                 &energies
             }
@@ -447,36 +587,63 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
         self.pressure = self.density.iter().zip(u).map(|(rho, u)| (g - 1.0) * rho * u).collect();
         self.sound_speed = self.pressure.iter().zip(&self.density).map(|(p, rho)| (g * p / rho).sqrt()).collect();
         let radii: Vec<f64> = p.smoothing_length.iter().map(|h| SUPPORT_PER_H * h).collect();
-        let largest = radii.iter().copied().fold(0.0, f64::max);
-        let mut search = NeighbourSearch::new(Method::FASTEST, self.domain, largest).map_err(GasError::Search)?;
-        search.update(&p.position).map_err(GasError::Search)?;
-        fill_adaptive_lists(&search, &radii, Reach::Symmetric, &mut self.lists);
+        let mut largest = [radii[..owned].iter().copied().fold(0.0, f64::max)];
+        ranks.max(&mut largest);
+        let listed = NeighbourSearch::new(Method::FASTEST, self.domain, largest[0]).and_then(|mut search| {
+            search.update_in_id_order(&p.position, &p.id, self.whole)?;
+            fill_adaptive_lists_of(&search, &radii, Reach::Symmetric, owned, &mut self.lists);
+            Ok(())
+        });
+        // Every rank searches the same radius over finite positions: all
+        // succeed or all fail alike.
+        listed.map_err(GasError::Search)?;
         let kernels: Vec<ScaledKernel<K, D>> =
             radii.iter().map(|&radius| ScaledKernel::new(self.kernel, radius)).collect();
-        let pass = Pass {
+        let mut pass = Pass {
             w: &kernels,
             domain: &self.domain,
             settings: &s,
             lists: &self.lists,
             x: &p.position,
-            v,
+            v: &self.predicted.velocity,
             u,
-            alpha,
+            alpha: &self.predicted.alpha,
             m: &p.mass,
             h: &p.smoothing_length,
             rho: &self.density,
             omega: &self.omega,
             pressure: &self.pressure,
             sound: &self.sound_speed,
+            divergence: &[],
+            curl: &[],
         };
         // ∇·v and |∇×v| first: the limiter of the viscosity needs them.
-        let gradients: Vec<(f64, f64)> = (0..p.len()).into_par_iter().map(|i| pass.velocity_gradients(i)).collect();
-        let rates: Vec<Rates<D>> = (0..p.len())
-            .into_par_iter()
-            .map(|i| if p.fixed[i] { Rates::default() } else { pass.rates(i, &gradients) })
-            .collect();
-        self.divergence = gradients.iter().map(|g| g.0).collect();
-        self.rates = rates;
+        let gradients: Vec<(f64, f64)> = (0..owned).into_par_iter().map(|i| pass.velocity_gradients(i)).collect();
+        let total = p.len();
+        let (mut divergence, mut curl): (Vec<f64>, Vec<f64>) = gradients.into_iter().unzip();
+        divergence.resize(total, 0.0);
+        curl.resize(total, 0.0);
+        if s.balsara {
+            // The limiter of a pair reads both particles' gradients.
+            ranks.share_field(FieldMut::Scalar(&mut divergence));
+            ranks.share_field(FieldMut::Scalar(&mut curl));
+        }
+        pass.divergence = &divergence;
+        pass.curl = &curl;
+        let fixed = &p.fixed;
+        let rates: Vec<Rate<D>> =
+            (0..owned).into_par_iter().map(|i| if fixed[i] { Rate::default() } else { pass.rates(i) }).collect();
+        let mut all = Rates::zeros(total);
+        for (i, r) in rates.into_iter().enumerate() {
+            all.acceleration[i] = r.acceleration;
+            all.energy[i] = r.energy;
+            all.heating[i] = r.heating;
+            all.alpha[i] = r.alpha;
+            all.signal[i] = r.signal;
+        }
+        self.rates = all;
+        self.divergence = divergence;
+        self.curl = curl;
         Ok(())
     }
 }
@@ -504,11 +671,11 @@ fn check_settings(s: &GasSettings) -> Result<(), GasError> {
 
 /// The thermal variable a rate evaluation is given.
 #[derive(Clone, Copy)]
-enum Thermal<'a> {
+enum Thermal {
     /// Specific internal energies `u`.
-    Energy(&'a [f64]),
+    Energy,
     /// Entropy functions `A`, turned into `u` at the new densities.
-    Entropy(&'a [f64]),
+    Entropy,
 }
 
 /// The pair loops of one evaluation.
@@ -528,6 +695,10 @@ struct Pass<'a, K: Kernel, const D: usize> {
     omega: &'a [f64],
     pressure: &'a [f64],
     sound: &'a [f64],
+    /// `∇·v` of every particle (for the rates, after the gradients).
+    divergence: &'a [f64],
+    /// `|∇×v|` of every particle.
+    curl: &'a [f64],
 }
 
 impl<K: Kernel, const D: usize> Pass<'_, K, D> {
@@ -555,12 +726,16 @@ impl<K: Kernel, const D: usize> Pass<'_, K, D> {
     }
 
     /// The rates of moving particle `i`.
-    fn rates(&self, i: usize, gradients: &[(f64, f64)]) -> Rates<D> {
+    fn rates(&self, i: usize) -> Rate<D> {
         let s = self.settings;
         let (x_i, v_i, h_i, rho_i) = (self.x[i], self.v[i], self.h[i], self.rho[i]);
         let own = self.pressure[i] / (self.omega[i] * rho_i * rho_i);
         let limiter = |k: usize| {
-            if s.balsara { balsara1995::limiter(gradients[k].0, gradients[k].1, self.sound[k], self.h[k]) } else { 1.0 }
+            if s.balsara {
+                balsara1995::limiter(self.divergence[k], self.curl[k], self.sound[k], self.h[k])
+            } else {
+                1.0
+            }
         };
         let f_i_limiter = limiter(i);
         let (mut a, mut du, mut heating, mut signal) = (Vector::<D>::zeros(), 0.0, 0.0, self.sound[i]);
@@ -600,11 +775,18 @@ impl<K: Kernel, const D: usize> Pass<'_, K, D> {
             a += unit * radial;
         }
         let alpha_rate = if s.switch {
-            morris_monaghan1997::alpha_rate(self.alpha[i], s.alpha_min, s.alpha_max, gradients[i].0, h_i, self.sound[i])
+            morris_monaghan1997::alpha_rate(
+                self.alpha[i],
+                s.alpha_min,
+                s.alpha_max,
+                self.divergence[i],
+                h_i,
+                self.sound[i],
+            )
         } else {
             0.0
         };
-        Rates { acceleration: a, energy: du + heating, heating, alpha: alpha_rate, signal }
+        Rate { acceleration: a, energy: du + heating, heating, alpha: alpha_rate, signal }
     }
 }
 

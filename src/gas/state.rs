@@ -43,7 +43,7 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
         let vectors = [
             flatten(p.position.iter().copied()),
             flatten(p.velocity.iter().copied()),
-            flatten(r.iter().map(|r| r.acceleration)),
+            flatten(r.acceleration.iter().copied()),
         ];
         let scalars = [
             p.mass.clone(),
@@ -55,10 +55,10 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
             self.pressure.clone(),
             self.sound_speed.clone(),
             self.divergence.clone(),
-            r.iter().map(|r| r.energy).collect(),
-            r.iter().map(|r| r.heating).collect(),
-            r.iter().map(|r| r.alpha).collect(),
-            r.iter().map(|r| r.signal).collect(),
+            r.energy.clone(),
+            r.heating.clone(),
+            r.alpha.clone(),
+            r.signal.clone(),
         ];
         let mut fields: Vec<(String, Vec<f64>)> =
             VECTORS.iter().zip(vectors).map(|(name, v)| (name.to_string(), v)).collect();
@@ -76,7 +76,7 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
             rates_current: true,
             next_frame,
             removed: Vec::new(),
-            id: (0..p.len() as u64).collect(),
+            id: p.id.clone(),
             wall: p.fixed.clone(),
             fields,
         }
@@ -95,6 +95,10 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
         let n = sim.particles.len();
         if state.wall.len() != n {
             return Err(bad(format!("{} particles, the scene has {n}", state.wall.len())));
+        }
+        // The scene's particles, in the order of their ids.
+        if state.id.iter().zip(0..).any(|(&id, k)| id != k) || state.id.len() != n {
+            return Err(bad("the particle ids are not 0, 1, … in order".into()));
         }
         let field = |name: &str, components: usize| -> Result<&[f64], GasError> {
             let values = state.field(name).ok_or_else(|| bad(format!("no `{name}` field")))?;
@@ -133,15 +137,13 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
         let acceleration: Vec<Vector<D>> = unflatten(field("acceleration", D)?);
         let (energy, heating) = (field("energy_rate", 1)?, field("heating_rate", 1)?);
         let (alpha, signal) = (field("alpha_rate", 1)?, field("signal_speed", 1)?);
-        sim.rates = (0..n)
-            .map(|i| Rates {
-                acceleration: acceleration[i],
-                energy: energy[i],
-                heating: heating[i],
-                alpha: alpha[i],
-                signal: signal[i],
-            })
-            .collect();
+        sim.rates = Rates {
+            acceleration,
+            energy: energy.to_vec(),
+            heating: heating.to_vec(),
+            alpha: alpha.to_vec(),
+            signal: signal.to_vec(),
+        };
         if sim.settings.entropy {
             sim.entropy = field("entropy", 1)?.to_vec();
         }

@@ -41,7 +41,20 @@ pub fn fill_adaptive_lists<const D: usize>(
     reach: Reach,
     lists: &mut NeighbourLists,
 ) {
+    fill_adaptive_lists_of(search, radii, reach, radii.len(), lists);
+}
+
+/// [`fill_adaptive_lists`] for the first `rows` particles only (e.g. a
+/// rank's own, before its ghosts); their neighbours are any of the particles.
+pub fn fill_adaptive_lists_of<const D: usize>(
+    search: &NeighbourSearch<D>,
+    radii: &[f64],
+    reach: Reach,
+    rows: usize,
+    lists: &mut NeighbourLists,
+) {
     assert_eq!(radii.len(), search.len(), "one radius per particle");
+    assert!(rows <= radii.len(), "{rows} rows of {} particles", radii.len());
     let largest = radii.iter().copied().fold(0.0, f64::max);
     assert!(
         largest <= search.radius(),
@@ -49,7 +62,7 @@ pub fn fill_adaptive_lists<const D: usize>(
         search.radius()
     );
     lists.row_of.clear();
-    lists.fill_rows(radii.len(), |i, out| {
+    lists.fill_rows(rows, |i, out| {
         search.for_each_neighbour(i, |j, _, r| {
             if reach.holds(r, radii[i], radii[j]) {
                 out.push(j as u32);

@@ -32,7 +32,7 @@ mod lists;
 mod sort;
 mod spatial_hash;
 
-pub use adaptive::{Reach, fill_adaptive_lists};
+pub use adaptive::{Reach, fill_adaptive_lists, fill_adaptive_lists_of};
 use brute::Brute;
 use compact_hash::CompactHash;
 use grid::Grid;

@@ -108,28 +108,109 @@ pub fn solve<K: Kernel, const D: usize>(
     mass: &[f64],
     h: &[f64],
 ) -> Result<SmoothingLengths, SmoothingLengthError> {
+    let ids: Vec<u64> = (0..positions.len() as u64).collect();
+    let among = Among { owned: positions.len(), ids: &ids, whole: None, reach: f64::INFINITY, largest: &|x| x };
+    solve_among(kernel, settings, domain, positions, mass, h, &among).map_err(|unsolved| match unsolved {
+        Unsolved::Failed(e) => e,
+        // One set: nothing lies beyond its reach, and no one else fails.
+        Unsolved::BeyondReach(_) | Unsolved::Elsewhere => unreachable!("a solve of one whole set"),
+    })
+}
+
+/// The part of a particle set one rank solves: particles `0..owned` are
+/// solved, the others (ghosts) are candidates only.
+pub(crate) struct Among<'a, const D: usize> {
+    /// The particles solved, first in the set.
+    pub owned: usize,
+    /// Every particle's id: the order of a cell's candidates.
+    pub ids: &'a [u64],
+    /// The whole set across ranks, which sizes the search's cells.
+    pub whole: Option<crate::neighbours::Whole<D>>,
+    /// The distance from each solved particle within which every candidate is present.
+    pub reach: f64,
+    /// The maximum of a value over every rank solving its part (collective).
+    pub largest: &'a dyn Fn(f64) -> f64,
+}
+
+/// Why a rank's part was not solved.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) enum Unsolved {
+    /// This rank's particles failed.
+    Failed(SmoothingLengthError),
+    /// A round's search reaches `radius`, beyond the candidates present.
+    BeyondReach(f64),
+    /// Another rank's particles failed.
+    Elsewhere,
+}
+
+/// How far the first round of a solve from guesses of at most `largest_h` searches.
+pub(crate) fn first_reach(largest_h: f64) -> f64 {
+    SUPPORT_PER_H * REACH * largest_h
+}
+
+/// [`solve`] for the particles `0..among.owned` of a part of a set: every
+/// round searches the same radius on every rank (from the largest pending `h`
+/// of all ranks), with the candidates of a cell in id order and the whole
+/// set's cells, so each particle sums its candidates in the order it would in
+/// the whole set, and gets the same bits. Every rank runs the same rounds; a
+/// failure anywhere ends them everywhere. Returns the solved particles' values.
+pub(crate) fn solve_among<K: Kernel, const D: usize>(
+    kernel: K,
+    settings: SmoothingLengthSettings,
+    domain: &Domain<D>,
+    positions: &[Vector<D>],
+    mass: &[f64],
+    h: &[f64],
+    among: &Among<'_, D>,
+) -> Result<SmoothingLengths, Unsolved> {
     let s = settings;
-    if !(s.hfact > 0.0 && s.hfact.is_finite()) {
-        return Err(SmoothingLengthError::Settings(format!("hfact = {}; it must be positive", s.hfact)));
-    }
-    if !(s.tolerance > 0.0 && s.tolerance < 0.1) {
-        return Err(SmoothingLengthError::Settings(format!("tolerance = {}; allowed (0, 0.1)", s.tolerance)));
-    }
     assert_eq!(positions.len(), mass.len(), "one mass per particle");
     assert_eq!(positions.len(), h.len(), "one guess per particle");
-    let n = positions.len();
-    let mut out = SmoothingLengths { h: h.to_vec(), density: vec![0.0; n], omega: vec![0.0; n], ..Default::default() };
-    if let Some(i) = (0..n).find(|&i| !(h[i] > 0.0 && h[i].is_finite())) {
-        return Err(SmoothingLengthError::Settings(format!("the guess h = {} of particle {i} must be positive", h[i])));
-    }
-    let mut pending: Vec<usize> = (0..n).collect();
-    while !pending.is_empty() {
+    assert_eq!(positions.len(), among.ids.len(), "one id per particle");
+    let n = among.owned;
+    let mut out =
+        SmoothingLengths { h: h[..n].to_vec(), density: vec![0.0; n], omega: vec![0.0; n], ..Default::default() };
+    let mut failure = if !(s.hfact > 0.0 && s.hfact.is_finite()) {
+        Some(SmoothingLengthError::Settings(format!("hfact = {}; it must be positive", s.hfact)))
+    } else if !(s.tolerance > 0.0 && s.tolerance < 0.1) {
+        Some(SmoothingLengthError::Settings(format!("tolerance = {}; allowed (0, 0.1)", s.tolerance)))
+    } else {
+        (0..n).find(|&i| !(h[i] > 0.0 && h[i].is_finite())).map(|i| {
+            SmoothingLengthError::Settings(format!(
+                "the guess h = {} of particle {} must be positive",
+                h[i], among.ids[i]
+            ))
+        })
+    };
+    let mut pending: Vec<usize> = if failure.is_some() { Vec::new() } else { (0..n).collect() };
+    loop {
+        // A failure counts as an infinite h: it ends every rank's rounds.
+        let local =
+            if failure.is_some() { f64::INFINITY } else { pending.iter().map(|&i| out.h[i]).fold(0.0, f64::max) };
+        let largest = (among.largest)(local);
+        if largest == f64::INFINITY {
+            return Err(failure.map_or(Unsolved::Elsewhere, Unsolved::Failed));
+        }
+        if largest == 0.0 {
+            return Ok(out);
+        }
         out.rounds += 1;
-        let largest = pending.iter().map(|&i| out.h[i]).fold(0.0, f64::max);
         let radius = SUPPORT_PER_H * largest * REACH;
-        let mut search =
-            NeighbourSearch::new(Method::FASTEST, *domain, radius).map_err(SmoothingLengthError::Search)?;
-        search.update(positions).map_err(SmoothingLengthError::Search)?;
+        if radius > among.reach {
+            return Err(Unsolved::BeyondReach(radius));
+        }
+        let searched = NeighbourSearch::new(Method::FASTEST, *domain, radius).and_then(|mut search| {
+            search.update_in_id_order(positions, among.ids, among.whole)?;
+            Ok(search)
+        });
+        let search = match searched {
+            Ok(search) => search,
+            Err(e) => {
+                failure = Some(SmoothingLengthError::Search(e));
+                pending.clear();
+                continue;
+            }
+        };
         let results: Vec<(usize, Outcome)> = pending
             .par_iter()
             .map(|&i| {
@@ -148,11 +229,16 @@ pub fn solve<K: Kernel, const D: usize>(
                     out.omega[i] = omega;
                 }
                 None if out.rounds < MAX_ROUNDS => pending.push(i),
-                None => return Err(SmoothingLengthError::NotConverged { particle: i, h: outcome.h }),
+                None => {
+                    let particle = among.ids[i] as usize;
+                    failure.get_or_insert(SmoothingLengthError::NotConverged { particle, h: outcome.h });
+                }
             }
         }
+        if failure.is_some() {
+            pending.clear();
+        }
     }
-    Ok(out)
 }
 
 /// The particle mass for which a uniform lattice of spacing `dx` has the

@@ -14,8 +14,9 @@
 use super::{Simulation, SimulationError, StepReport};
 use crate::comm::wire::{decode, encode};
 use crate::comm::{Communicator, ExactSum, par_exact_sum};
-use crate::decomposition::{Halo, KeyGrid, Partition, balance, cell_costs, migrate, particle_costs};
-use crate::fields::{self, FieldMut, PerParticle};
+use crate::decomposition::link::{Ghosted, Link};
+use crate::decomposition::{KeyGrid, Partition, particle_costs};
+use crate::fields::FieldMut;
 use crate::io::checkpoint::RunState;
 use crate::math::Vector;
 use crate::neighbours::Whole;
@@ -81,18 +82,16 @@ impl<const D: usize> Ranks<D> for OneRank {
     }
 }
 
-/// One rank's link to the others: the decomposition and the halo.
-struct Link<'c, C: Communicator, const D: usize> {
-    comm: &'c C,
-    grid: KeyGrid<D>,
-    partition: Partition,
-    halo: Halo,
-    /// The interaction reach (m).
-    reach: f64,
-    /// Owned particles while ghosts are attached.
-    owned: usize,
-    /// The imbalance the last rebalance reached, by its own costs.
-    reached: f64,
+impl<const D: usize> Ghosted<D> for Simulation<D> {
+    fn set_ghosts(&mut self, ghosts: usize) {
+        self.ghosts = ghosts;
+    }
+    fn ghosts(&self) -> usize {
+        self.ghosts
+    }
+    fn set_whole(&mut self, whole: Option<Whole<D>>) {
+        self.whole = whole;
+    }
 }
 
 impl<C: Communicator, const D: usize> Ranks<D> for Link<'_, C, D> {
@@ -101,35 +100,15 @@ impl<C: Communicator, const D: usize> Ranks<D> for Link<'_, C, D> {
     }
 
     fn attach_ghosts(&mut self, sim: &mut Simulation<D>, migrate_first: bool) {
-        if migrate_first {
-            migrate(self.comm, &self.grid, &self.partition, sim);
-            self.halo = Halo::new(self.comm, &self.grid, &self.partition, sim, self.reach);
-            sim.whole = Some(whole(self.comm, sim.positions()));
-        }
-        self.owned = sim.particles.len();
-        let mut ghosts = 0;
-        for message in self.halo.receive(self.comm, sim) {
-            ghosts += fields::unpack(sim, &message);
-        }
-        sim.ghosts = ghosts;
+        self.attach(sim, migrate_first);
     }
 
     fn share(&mut self, sim: &mut Simulation<D>) {
-        let mut at = self.owned;
-        for message in self.halo.receive(self.comm, sim) {
-            at += fields::unpack_at(sim, at, &message);
-        }
+        Link::share(self, sim);
     }
 
-    fn share_field(&mut self, mut field: FieldMut<'_, D>) {
-        let messages = {
-            let view = field.as_field();
-            self.halo.receive_with(self.comm, |indices| fields::pack_field(&view, indices))
-        };
-        let mut at = self.owned;
-        for message in messages {
-            at += fields::unpack_field_at(field.reborrow(), at, &message);
-        }
+    fn share_field(&mut self, field: FieldMut<'_, D>) {
+        Link::share_field(self, field);
     }
 
     fn sum(&self, sums: &mut [ExactSum], counts: &mut [u64]) {
@@ -138,15 +117,11 @@ impl<C: Communicator, const D: usize> Ranks<D> for Link<'_, C, D> {
     }
 
     fn detach_ghosts(&mut self, sim: &mut Simulation<D>) {
-        if sim.ghosts > 0 {
-            let owned: Vec<usize> = (0..self.owned).collect();
-            fields::select(sim, &owned);
-            sim.ghosts = 0;
-        }
+        self.detach(sim);
     }
 
     fn owns(&self, x: Vector<D>) -> bool {
-        self.partition.owner(self.grid.key_of(x)) == self.comm.rank()
+        Link::owns(self, x)
     }
 
     fn max(&self, values: &mut [f64]) {
@@ -154,30 +129,11 @@ impl<C: Communicator, const D: usize> Ranks<D> for Link<'_, C, D> {
     }
 
     fn agree_on(&self, local: Result<(), SimulationError>) -> Result<(), SimulationError> {
-        let message = local.as_ref().err().map(ToString::to_string);
-        match self.comm.all_ok(message.map_or(Ok(()), Err)) {
+        match self.agreement(local.as_ref().err().map(ToString::to_string)) {
             Ok(()) => Ok(()),
             Err(failure) if failure.rank == self.comm.rank() => local,
             Err(failure) => Err(SimulationError::OnRank { rank: failure.rank, message: failure.message }),
         }
-    }
-}
-
-/// The bounding box and count of every rank's positions together.
-fn whole<const D: usize>(comm: &impl Communicator, positions: &[Vector<D>]) -> Whole<D> {
-    let mut extremes: Vec<f64> = vec![f64::NEG_INFINITY; 2 * D];
-    for x in positions {
-        for k in 0..D {
-            extremes[k] = extremes[k].max(-x[k]);
-            extremes[D + k] = extremes[D + k].max(x[k]);
-        }
-    }
-    comm.all_reduce_max_f64(&mut extremes);
-    let mut count = [positions.len() as u64];
-    comm.all_reduce_sum_u64(&mut count);
-    Whole {
-        bounds: (Vector::from_fn(|k| -extremes[k]), Vector::from_fn(|k| extremes[D + k])),
-        count: count[0] as usize,
     }
 }
 
@@ -220,20 +176,15 @@ impl<'c, C: Communicator, const D: usize> Distributed<'c, C, D> {
             if sim.model.remesh_every > 0 { super::remesh::remesh_reach::<D>(sim.model.spacing) } else { 0.0 };
         let reach = sim.model.support_radius.max(remeshing);
         let grid = KeyGrid::new(&sim.domain, reach)?;
-        let halo = Halo { send: Vec::new(), receive_from: Vec::new() };
-        if comm.size() == 1 {
-            let partition = Partition::all_on_first(1);
-            return Ok(Self { sim, link: Link { comm, grid, partition, halo, reach, owned: 0, reached: 1.0 } });
-        }
-        let n = sim.particles.len();
-        let active: Vec<bool> = sim.wall.iter().map(|w| !w).collect();
-        let costs = particle_costs(&sim.domain, &sim.particles.position, &vec![reach; n], &active)?;
-        let keys: Vec<u64> = sim.particles.position.iter().map(|&x| grid.key_of(x)).collect();
-        // Every rank has the whole set: the same cells, the same splitters.
-        let partition = Partition::balanced(&cell_costs(&keys, &costs), comm.size());
-        let mine: Vec<usize> = (0..n).filter(|&i| partition.owner(keys[i]) == comm.rank()).collect();
-        fields::select(&mut sim, &mine);
-        Ok(Self { sim, link: Link { comm, grid, partition, halo, reach, owned: 0, reached: 1.0 } })
+        let costs = if comm.size() == 1 {
+            Vec::new()
+        } else {
+            let n = sim.particles.len();
+            let active: Vec<bool> = sim.wall.iter().map(|w| !w).collect();
+            particle_costs(&sim.domain, &sim.particles.position, &vec![reach; n], &active)?
+        };
+        let link = Link::split(comm, grid, reach, &mut sim, &costs);
+        Ok(Self { sim, link })
     }
 
     /// The number of ranks.
@@ -269,71 +220,31 @@ impl<'c, C: Communicator, const D: usize> Distributed<'c, C, D> {
     /// for any number of ranks, what outputs and checkpoints are written from.
     /// Its neighbour lists are not of its particles: it is for reading.
     pub fn gather(&self) -> Option<Simulation<D>> {
-        let comm = self.link.comm;
-        let mut whole = if comm.size() == 1 {
-            Some(self.sim.clone())
-        } else {
-            let everyone: Vec<usize> = (0..self.sim.particles.len()).collect();
-            let mut message = encode(&[self.sim.removed.len() as u64]);
-            message.extend(encode(&self.sim.removed));
-            message.extend(fields::pack(&self.sim, &everyone));
-            let mut send = vec![Vec::new(); comm.size()];
-            send[0] = message;
-            let received = comm.all_to_all(send);
-            (comm.rank() == 0).then(|| {
-                let mut whole = self.sim.clone();
-                fields::select(&mut whole, &[]);
-                whole.removed.clear();
-                for message in &received {
-                    let count = decode::<u64>(&message[..8])[0] as usize;
-                    let ids_end = 8 + 8 * count;
-                    whole.removed.extend(decode::<u64>(&message[8..ids_end]));
-                    fields::unpack(&mut whole, &message[ids_end..]);
-                }
-                whole
-            })
-        };
-        if let Some(whole) = whole.as_mut() {
-            let mut order: Vec<usize> = (0..whole.particles.len()).collect();
-            order.sort_unstable_by_key(|&i| whole.particles.id[i]);
-            fields::select(whole, &order);
-            whole.removed.sort_unstable();
-            whole.whole = None;
-        }
-        whole
+        let (mut whole, removed) = self.link.gather(&self.sim, encode(&self.sim.removed))?;
+        whole.removed = removed.iter().flat_map(|m| decode::<u64>(m)).collect();
+        whole.removed.sort_unstable();
+        Some(whole)
     }
 
     /// Rebalances when the cost imbalance exceeds `threshold` (collective),
     /// unless the last rebalance could do no better than the imbalance now;
     /// returns the imbalance it found, and whether it rebalanced.
     pub fn keep_balanced(&mut self, threshold: f64) -> (f64, bool) {
-        if self.ranks() == 1 {
-            return (1.0, false);
-        }
-        let now = self.imbalance();
-        if now <= threshold || now <= self.link.reached * threshold {
-            return (now, false);
-        }
-        self.rebalance();
-        (now, true)
+        let costs = self.costs();
+        self.link.keep_balanced(&self.sim.particles.position, &costs, threshold)
     }
 
     /// The largest rank cost over the mean, with each particle's cost one
     /// plus its neighbours in the last lists (collective).
     pub fn imbalance(&self) -> f64 {
-        let mut costs = vec![0u64; self.link.comm.size()];
-        costs[self.link.comm.rank()] = self.costs().iter().sum();
-        self.link.comm.all_reduce_sum_u64(&mut costs);
-        crate::decomposition::imbalance(&costs)
+        self.link.imbalance(&self.costs())
     }
 
     /// Rebalances the key ranges by the particles' current costs (collective);
     /// particles move to their new owners at the next step.
     pub fn rebalance(&mut self) {
-        let keys: Vec<u64> = self.sim.particles.position.iter().map(|&x| self.link.grid.key_of(x)).collect();
-        let (partition, costs) = balance(self.link.comm, &cell_costs(&keys, &self.costs()));
-        self.link.partition = partition;
-        self.link.reached = crate::decomposition::imbalance(&costs);
+        let costs = self.costs();
+        self.link.rebalance(&self.sim.particles.position, &costs);
     }
 
     /// The splitters: the first key of each rank.

@@ -1,0 +1,267 @@
+//! A gas over several ranks: each owns the particles of its key range and
+//! computes them with ghosts of the others', so that every particle gets the
+//! bits it would get in one process.
+//!
+//! What a step asks of the other ranks ([`GasRanks`]): the smallest time
+//! step; ghosts before the smoothing lengths are solved, reaching the first
+//! round's search radius (`2.4 max h` over all ranks), wider if a round
+//! searches further; the ghosts' smoothing lengths, densities and `Ω` once
+//! their owners have solved them, and their velocity gradients where the
+//! Balsara limiter reads them; and whether every rank succeeded. The
+//! searches run in id order over the whole set's cells, with radii agreed
+//! over the ranks, so each particle's sums run in the serial order.
+
+use super::{GasError, GasSimulation};
+use crate::comm::Communicator;
+use crate::decomposition::link::{Ghosted, Link};
+use crate::decomposition::{KeyGrid, particle_costs};
+use crate::fields::{Field, FieldMut, PerParticle};
+use crate::io::checkpoint::RunState;
+use crate::kernels::Kernel;
+use crate::math::Vector;
+use crate::neighbours::Whole;
+use crate::physics::springel_hernquist2002::{SUPPORT_PER_H, first_reach};
+use crate::scene::GasScene;
+use crate::simulation::OneRank;
+
+/// What a gas step of one rank asks of the others.
+pub(crate) trait GasRanks<K: Kernel, const D: usize> {
+    /// Sends every particle to the owner of its cell, then appends ghosts of
+    /// every particle within `reach` of this rank's cells.
+    fn attach_ghosts(&mut self, gas: &mut GasSimulation<K, D>, reach: f64);
+    /// Attaches the ghosts again, reaching `reach` (collective).
+    fn widen(&mut self, gas: &mut GasSimulation<K, D>, reach: f64);
+    /// How far from this rank's particles the ghosts reach.
+    fn reach(&self) -> f64;
+    /// Copies the owners' current state into the ghosts.
+    fn share(&mut self, gas: &mut GasSimulation<K, D>);
+    /// Copies the owners' values of one array into its ghost entries.
+    fn share_field(&mut self, field: FieldMut<'_, D>);
+    /// Drops the ghosts.
+    fn detach_ghosts(&mut self, gas: &mut GasSimulation<K, D>);
+    /// Element-wise maxima over the ranks.
+    fn max(&self, values: &mut [f64]);
+    /// Every rank reports how its part went; all get the first failure, or `Ok`.
+    fn agree_on(&self, local: Result<(), GasError>) -> Result<(), GasError>;
+}
+
+impl<K: Kernel, const D: usize> GasRanks<K, D> for OneRank {
+    fn attach_ghosts(&mut self, _gas: &mut GasSimulation<K, D>, _reach: f64) {}
+    fn widen(&mut self, _gas: &mut GasSimulation<K, D>, _reach: f64) {}
+    fn reach(&self) -> f64 {
+        f64::INFINITY
+    }
+    fn share(&mut self, _gas: &mut GasSimulation<K, D>) {}
+    fn share_field(&mut self, _field: FieldMut<'_, D>) {}
+    fn detach_ghosts(&mut self, _gas: &mut GasSimulation<K, D>) {}
+    fn max(&self, _values: &mut [f64]) {}
+    fn agree_on(&self, local: Result<(), GasError>) -> Result<(), GasError> {
+        local
+    }
+}
+
+impl<C: Communicator, K: Kernel, const D: usize> GasRanks<K, D> for Link<'_, C, D> {
+    fn attach_ghosts(&mut self, gas: &mut GasSimulation<K, D>, reach: f64) {
+        self.reach = reach;
+        self.attach(gas, true);
+    }
+
+    fn widen(&mut self, gas: &mut GasSimulation<K, D>, reach: f64) {
+        self.detach(gas);
+        self.reach = reach;
+        self.rebuild_halo(gas);
+        self.attach(gas, false);
+    }
+
+    fn reach(&self) -> f64 {
+        self.reach
+    }
+
+    fn share(&mut self, gas: &mut GasSimulation<K, D>) {
+        Link::share(self, gas);
+    }
+
+    fn share_field(&mut self, field: FieldMut<'_, D>) {
+        Link::share_field(self, field);
+    }
+
+    fn detach_ghosts(&mut self, gas: &mut GasSimulation<K, D>) {
+        self.detach(gas);
+    }
+
+    fn max(&self, values: &mut [f64]) {
+        self.comm.all_reduce_max_f64(values);
+    }
+
+    fn agree_on(&self, local: Result<(), GasError>) -> Result<(), GasError> {
+        // A rank that only learnt of another's failure has nothing to report.
+        let message = match &local {
+            Err(GasError::Elsewhere) | Ok(()) => None,
+            Err(e) => Some(e.to_string()),
+        };
+        match self.agreement(message) {
+            Ok(()) => local,
+            Err(failure) if failure.rank == self.comm.rank() => local,
+            Err(failure) => Err(GasError::OnRank { rank: failure.rank, message: failure.message }),
+        }
+    }
+}
+
+/// Every per-particle array of a gas: what reordering permutes and what
+/// travels with a particle to another rank.
+macro_rules! gas_fields {
+    ($gas:expr, $field:ident, $($r:tt)*) => {{
+        let g = $($r)* *$gas;
+        let p = $($r)* g.particles;
+        let mut fields = vec![
+            $field::Vector($($r)* p.position),
+            $field::Vector($($r)* p.velocity),
+            $field::Vector($($r)* g.rates.acceleration),
+            $field::Vector($($r)* g.predicted.velocity),
+            $field::Scalar($($r)* p.mass),
+            $field::Scalar($($r)* p.internal_energy),
+            $field::Scalar($($r)* p.smoothing_length),
+            $field::Scalar($($r)* g.density),
+            $field::Scalar($($r)* g.omega),
+            $field::Scalar($($r)* g.pressure),
+            $field::Scalar($($r)* g.sound_speed),
+            $field::Scalar($($r)* g.alpha),
+            $field::Scalar($($r)* g.divergence),
+            $field::Scalar($($r)* g.curl),
+            $field::Scalar($($r)* g.rates.energy),
+            $field::Scalar($($r)* g.rates.heating),
+            $field::Scalar($($r)* g.rates.alpha),
+            $field::Scalar($($r)* g.rates.signal),
+            $field::Scalar($($r)* g.predicted.thermal),
+            $field::Scalar($($r)* g.predicted.alpha),
+            $field::Integer($($r)* p.id),
+            $field::Flag($($r)* p.fixed),
+        ];
+        if g.settings.entropy {
+            fields.push($field::Scalar($($r)* g.entropy));
+        }
+        fields
+    }};
+}
+
+impl<K: Kernel, const D: usize> PerParticle<D> for GasSimulation<K, D> {
+    fn fields(&self) -> Vec<Field<'_, D>> {
+        gas_fields!(self, Field, &)
+    }
+
+    fn fields_mut(&mut self) -> Vec<FieldMut<'_, D>> {
+        gas_fields!(self, FieldMut, &mut)
+    }
+
+    fn positions(&self) -> &[Vector<D>] {
+        &self.particles.position
+    }
+
+    fn ids(&self) -> &[u64] {
+        &self.particles.id
+    }
+}
+
+impl<K: Kernel, const D: usize> Ghosted<D> for GasSimulation<K, D> {
+    fn set_ghosts(&mut self, ghosts: usize) {
+        self.ghosts = ghosts;
+    }
+    fn ghosts(&self) -> usize {
+        self.ghosts
+    }
+    fn set_whole(&mut self, whole: Option<Whole<D>>) {
+        self.whole = whole;
+    }
+}
+
+/// One rank of a gas distributed over the ranks of `comm`.
+pub struct GasDistributed<'c, C: Communicator, K: Kernel, const D: usize> {
+    /// This rank's particles (the owned ones between steps).
+    pub gas: GasSimulation<K, D>,
+    link: Link<'c, C, D>,
+}
+
+impl<'c, C: Communicator, K: Kernel, const D: usize> GasDistributed<'c, C, K, D> {
+    /// This rank's part of the scene's initial state: every rank builds the
+    /// whole set, and keeps the particles of its key range, balanced by the
+    /// particles' neighbour counts.
+    pub fn from_scene(comm: &'c C, scene: &GasScene, kernel: K) -> Result<Self, GasError> {
+        Self::split(comm, GasSimulation::from_scene(scene, kernel)?)
+    }
+
+    /// This rank's part of a checkpoint's state, written on any number of
+    /// ranks: it continues exactly as the run that wrote it would have.
+    pub fn from_state(comm: &'c C, state: &RunState, scene: &GasScene, kernel: K) -> Result<Self, GasError> {
+        Self::split(comm, GasSimulation::from_state(state, scene, kernel)?)
+    }
+
+    /// Keeps the particles of this rank's key range of the whole set `gas`.
+    pub fn split(comm: &'c C, mut gas: GasSimulation<K, D>) -> Result<Self, GasError> {
+        let largest_h = gas.particles.smoothing_length.iter().copied().fold(0.0, f64::max);
+        // Cells as wide as the first search of a step, on the scene's box.
+        let reach = first_reach(largest_h);
+        let width = if reach > 0.0 { reach } else { 1.0 };
+        let grid = KeyGrid::new(&gas.domain, width).map_err(|e| GasError::Invalid(e.to_string()))?;
+        let costs = if comm.size() == 1 {
+            Vec::new()
+        } else {
+            let radii: Vec<f64> = gas.particles.smoothing_length.iter().map(|h| SUPPORT_PER_H * h).collect();
+            let active: Vec<bool> = gas.particles.fixed.iter().map(|f| !f).collect();
+            particle_costs(&gas.domain, &gas.particles.position, &radii, &active).map_err(GasError::Search)?
+        };
+        let link = Link::split(comm, grid, reach, &mut gas, &costs);
+        Ok(Self { gas, link })
+    }
+
+    /// The number of ranks.
+    pub fn ranks(&self) -> usize {
+        self.link.comm.size()
+    }
+
+    /// This rank.
+    pub fn rank(&self) -> usize {
+        self.link.comm.rank()
+    }
+
+    /// Advances every rank by one step (collective), towards `end_time`;
+    /// returns the step taken. On one rank, [`GasSimulation::step`].
+    pub fn step(&mut self, end_time: f64) -> Result<f64, GasError> {
+        if self.ranks() == 1 {
+            return self.gas.step(end_time);
+        }
+        self.gas.step_with(end_time, &mut self.link)
+    }
+
+    /// The whole gas on the first rank, its particles in id order
+    /// (collective; `None` on the other ranks): the same for any number of
+    /// ranks, what outputs and checkpoints are written from. Its neighbour
+    /// lists are not of its particles: it is for reading.
+    pub fn gather(&self) -> Option<GasSimulation<K, D>> {
+        self.link.gather(&self.gas, Vec::new()).map(|(whole, _)| whole)
+    }
+
+    /// Rebalances when the cost imbalance exceeds `threshold` (collective),
+    /// unless the last rebalance could do no better; returns the imbalance it
+    /// found, and whether it rebalanced.
+    pub fn keep_balanced(&mut self, threshold: f64) -> (f64, bool) {
+        let costs = self.costs();
+        self.link.keep_balanced(&self.gas.particles.position, &costs, threshold)
+    }
+
+    /// Rebalances the key ranges by the particles' current costs (collective).
+    pub fn rebalance(&mut self) {
+        let costs = self.costs();
+        self.link.rebalance(&self.gas.particles.position, &costs);
+    }
+
+    /// Each owned particle's cost: one plus its neighbours in the last lists.
+    fn costs(&self) -> Vec<u64> {
+        let lists = &self.gas.lists;
+        (0..self.gas.particles.len())
+            .map(|i| 1 + if i < lists.len() { lists.neighbours(i).len() as u64 } else { 0 })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests;
