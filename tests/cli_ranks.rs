@@ -74,6 +74,48 @@ fn a_checkpoint_of_three_ranks_continues_on_two_as_in_one_process() {
 }
 
 #[test]
+fn a_gas_run_on_several_ranks_writes_the_serial_files() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, scene) in [
+        (
+            "sod-1d",
+            ["sod-1d", "--set", "particles.spacing=0.005", "--set", "output.interval=0.01", "--end-time", "0.03"],
+        ),
+        (
+            "gresho-2d",
+            ["gresho-2d", "--set", "particles.spacing=0.03125", "--set", "output.interval=0.01", "--end-time", "0.02"],
+        ),
+    ] {
+        let expected = run_into(&dir.path().join(format!("{name}-serial")), &scene);
+        assert!(expected.iter().any(|f| f.0 == "checkpoint.bin") && expected.iter().any(|f| f.0.ends_with(".png")));
+        for ranks in ["2", "3"] {
+            let mut args = scene.to_vec();
+            args.extend(["--ranks", ranks]);
+            let found = run_into(&dir.path().join(format!("{name}-{ranks}")), &args);
+            assert_same_files(&found, &expected, &format!("{name} on {ranks} ranks"));
+        }
+    }
+}
+
+#[test]
+fn a_gas_checkpoint_of_three_ranks_continues_on_two_as_in_one_process() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = |name: &str| dir.path().join(name);
+    let first =
+        ["sedov-2d", "--set", "particles.spacing=0.04", "--set", "output.interval=0.002", "--end-time", "0.004"];
+    run_into(&d("serial-first"), &first);
+    let mut three = first.to_vec();
+    three.extend(["--ranks", "3"]);
+    run_into(&d("three-first"), &three);
+    let restart = |from: &str, to: &str, ranks: &str| {
+        let checkpoint = d(from).join("checkpoint.bin");
+        run_into(&d(to), &["--restart", checkpoint.to_str().unwrap(), "--end-time", "0.008", "--ranks", ranks])
+    };
+    let expected = restart("serial-first", "serial-then", "1");
+    assert_same_files(&restart("three-first", "two-then", "2"), &expected, "sedov-2d on 3 ranks, then 2");
+}
+
+#[test]
 fn a_failure_on_one_rank_stops_every_rank_with_one_message() {
     let dir = tempfile::tempdir().unwrap();
     let out_dir = dir.path().join("unstable");
@@ -96,10 +138,7 @@ fn a_failure_on_one_rank_stops_every_rank_with_one_message() {
 
 #[test]
 fn what_cannot_run_on_several_ranks_is_refused() {
-    for (args, says) in [
-        (vec!["run", "sod-1d", "--ranks", "2"], "gas scenes run on one rank"),
-        (vec!["run", "dam-break-2d", "--ranks", "0"], "from 1 to 64"),
-    ] {
+    for (args, says) in [(vec!["run", "dam-break-2d", "--ranks", "0"], "from 1 to 64")] {
         let out = sph(&args);
         assert_eq!(out.status.code(), Some(2), "{args:?}");
         let stderr = String::from_utf8_lossy(&out.stderr);

@@ -135,3 +135,19 @@ fn mpirun_sph_run_writes_the_serial_files_and_restarts_on_other_counts() {
     let found = mpirun_sph(2, &d("mpi-3-then-2"), &["--restart", &checkpoint, "--end-time", &end]);
     common::assert_same_files(&found, &expected, "3 MPI ranks, then 2");
 }
+
+#[test]
+fn mpirun_sph_run_of_a_gas_writes_the_serial_files() {
+    if std::env::var(CHILD).is_ok() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let d = |name: &str| dir.path().join(name);
+    let scene =
+        ["sedov-2d", "--set", "particles.spacing=0.04", "--set", "output.interval=0.002", "--end-time", "0.004"];
+    let expected = common::run_into(&d("serial"), &scene);
+    for ranks in [2, 3] {
+        let found = mpirun_sph(ranks, &d(&format!("mpi-{ranks}")), &scene);
+        common::assert_same_files(&found, &expected, &format!("mpirun -n {ranks} sph run sedov-2d"));
+    }
+}

@@ -2,11 +2,16 @@
 //! checkpoints and restarts, and the scene's check against its exact answer
 //! in the summary.
 
-use super::run::{CHECKPOINT, DIAGNOSTICS, Job, keep_written, write_vtu_frame};
-use super::{progress, signals};
+use super::progress;
+use super::ranks::together;
+use super::run::{
+    CHECKPOINT, DIAGNOSTICS, Job, REBALANCE_ABOVE, claim_run_folder, keep_written, stop_requested, stopped,
+    write_vtu_frame,
+};
 use anyhow::{Context, bail};
+use sph::comm::Communicator;
 use sph::exact::{RiemannProblem, SedovTaylor};
-use sph::gas::GasSimulation;
+use sph::gas::{GasDistributed, GasSimulation};
 use sph::io::checkpoint::RunState;
 use sph::io::run_folder::{Claim, RunFolder, Status, clean_path};
 use sph::io::vtk::{self, Field};
@@ -21,24 +26,25 @@ use std::path::Path;
 use std::time::Instant;
 
 /// Runs a gas scene.
-pub fn run(scene: &GasScene, job: Job, state: Option<RunState>) -> anyhow::Result<()> {
+pub fn run(scene: &GasScene, job: Job, state: Option<RunState>, comm: &dyn Communicator) -> anyhow::Result<()> {
     struct Visit<'a> {
         scene: &'a GasScene,
         job: Job<'a>,
         state: Option<RunState>,
+        comm: &'a dyn Communicator,
     }
     impl KernelVisitor for Visit<'_> {
         type Output = anyhow::Result<()>;
         fn visit<K: Kernel>(self, kernel: K) -> Self::Output {
             match self.scene.dimension {
-                1 => run_in::<K, 1>(self.scene, kernel, self.job, self.state),
-                2 => run_in::<K, 2>(self.scene, kernel, self.job, self.state),
-                3 => run_in::<K, 3>(self.scene, kernel, self.job, self.state),
+                1 => run_in::<K, 1>(self.scene, kernel, self.job, self.state, self.comm),
+                2 => run_in::<K, 2>(self.scene, kernel, self.job, self.state, self.comm),
+                3 => run_in::<K, 3>(self.scene, kernel, self.job, self.state, self.comm),
                 d => bail!("dimension {d}: expected 1, 2 or 3"),
             }
         }
     }
-    scene.particles.kernel.visit(Visit { scene, job, state })
+    scene.particles.kernel.visit(Visit { scene, job, state, comm })
 }
 
 /// The exact answer a scene's summary compares with, where there is one.
@@ -129,7 +135,7 @@ impl<'a> Output<'a> {
         if out.vtk {
             let flat = |v: &[Vector<D>]| v.iter().flat_map(|x| x.0).collect::<Vec<f64>>();
             let fixed: Vec<i64> = p.fixed.iter().map(|&f| f as i64).collect();
-            let ids: Vec<i64> = (0..p.len() as i64).collect();
+            let ids: Vec<i64> = p.id.iter().map(|&id| id as i64).collect();
             let (position, velocity) = (flat(&p.position), flat(&p.velocity));
             let bytes = vtk::unstructured_grid(
                 &position,
@@ -155,7 +161,7 @@ impl<'a> Output<'a> {
                 mass: p.mass.clone(),
                 density: sim.density.clone(),
                 pressure: sim.pressure.clone(),
-                id: (0..p.len() as u64).collect(),
+                id: p.id.clone(),
             };
             let extra: [(&str, &[f64]); 2] =
                 [("internal_energy", &p.internal_energy), ("smoothing_length", &p.smoothing_length)];
@@ -280,74 +286,123 @@ fn profile<K: Kernel, const D: usize>(
     Ok(line_charts(path, &charts, 2)?)
 }
 
+/// The conserved totals a run is measured against: the scene's initial
+/// state's, before any restart.
+struct Conserved<const D: usize> {
+    energy: f64,
+    momentum: Vector<D>,
+}
+
+/// Claims the run directory and opens the output of a gas run; the conserved
+/// totals come from the scene's initial state (`whole` if the run starts there).
+fn open_output<'a, K: Kernel, const D: usize>(
+    scene: &'a GasScene,
+    kernel: K,
+    job: &Job,
+    whole: &GasSimulation<K, D>,
+    restart_time: Option<f64>,
+) -> anyhow::Result<(Output<'a>, Conserved<D>)> {
+    let start = if restart_time.is_some() { Some(GasSimulation::<K, D>::from_scene(scene, kernel)?) } else { None };
+    let start = start.as_ref().unwrap_or(whole);
+    let (kinetic0, thermal0) = start.energies();
+    let conserved = Conserved { energy: kinetic0 + thermal0, momentum: start.momentum() };
+    let folder = claim_run_folder(job.dir, job.label, job.claim)?;
+    let continuing = job.claim == Claim::Continue;
+    let mut output = Output::new::<D>(folder, scene, restart_time.filter(|_| continuing));
+    output.folder.write("scene.toml", job.text)?;
+    Ok((output, conserved))
+}
+
+/// `sph run` of a gas scene on one rank of `comm`: every rank steps its part,
+/// the first gathers the whole gas for every frame and checkpoint (in id
+/// order: the same files for any number of ranks), writes them and prints.
 fn run_in<K: Kernel, const D: usize>(
     scene: &GasScene,
     kernel: K,
     job: Job,
     state: Option<RunState>,
+    comm: &dyn Communicator,
 ) -> anyhow::Result<()> {
-    let Job { text, label, dir, end_time, claim, restart } = job;
+    let lead = comm.rank() == 0;
     // An end time on a frame's time is that frame's time to the bit, so that
     // a run stopped there and continued takes the steps of one that was not.
     let interval = scene.output.interval;
-    let frames = (end_time / interval).round();
-    let end_time = if (frames * interval - end_time).abs() <= 1e-9 * end_time { frames * interval } else { end_time };
+    let frames = (job.end_time / interval).round();
+    let end_time =
+        if (frames * interval - job.end_time).abs() <= 1e-9 * job.end_time { frames * interval } else { job.end_time };
     let restart_time = state.as_ref().map(|s| s.time);
     let setup = Instant::now();
-    let (mut sim, mut next_frame, mut dt) = match &state {
-        Some(s) => (GasSimulation::<K, D>::from_state(s, scene, kernel)?, s.next_frame, s.dt),
-        None => (GasSimulation::<K, D>::from_scene(scene, kernel)?, 0, 0.0),
+    let built = match &state {
+        Some(s) => GasDistributed::<_, K, D>::from_state(&comm, s, scene, kernel).map(|run| (run, s.next_frame, s.dt)),
+        None => GasDistributed::<_, K, D>::from_scene(&comm, scene, kernel).map(|run| (run, 0, 0.0)),
     };
-    let reference = Reference::of(scene)?;
-    // The conserved quantities are measured from the start of the run, before any restart.
-    let start = if restart_time.is_some() { GasSimulation::<K, D>::from_scene(scene, kernel)? } else { sim.clone() };
-    let (kinetic0, thermal0) = start.energies();
-    let (energy0, momentum0) = (kinetic0 + thermal0, start.momentum());
-    drop(start);
+    let (mut run, mut next_frame, mut dt) = together(comm, built.map_err(anyhow::Error::from))?;
+    let reference = together(comm, Reference::of(scene))?;
+    let start = run.gather();
+    let opened = match &start {
+        Some(whole) => open_output(scene, kernel, &job, whole, restart_time).map(Some),
+        None => Ok(None),
+    };
+    let (mut output, conserved) = together(comm, opened)?.unzip();
+    let Job { text, label, dir, restart, .. } = job;
     let checkpoint = dir.join(CHECKPOINT);
-    let hint = format!("sph run --restart {}", checkpoint.display());
-    let mut folder = RunFolder::claim(dir, "run", Some(label), claim, checkpoint.exists().then_some(hint))
-        .with_context(|| format!("run directory {}", dir.display()))?;
-    if claim == Claim::Overwrite {
-        folder.discard_previous()?;
-    }
-    let continuing = claim == Claim::Continue;
-    let mut output = Output::new::<D>(folder, scene, restart_time.filter(|_| continuing));
-    output.folder.write("scene.toml", text)?;
     let mut last_checkpoint = restart.filter(|&r| clean_path(r) == clean_path(&checkpoint)).and(restart_time);
-    let fixed = sim.particles.fixed.iter().filter(|&&f| f).count();
-    println!(
-        "sph run {label}: {D}D gas, {} particles ({fixed} fixed), {} initial condition, dx = {}, {} kernel, η = {}, γ = {}, to t = {end_time:.6}, into {}",
-        sim.particles.len(),
-        scene.initial.name(),
-        scene.particles.spacing,
-        kernel.name(),
-        scene.particles.hfact,
-        scene.gas.gamma,
-        dir.display()
-    );
-    if let Some(t) = restart_time {
-        println!("continuing from t = {t}, step {}", sim.steps);
+    if let Some(whole) = &start {
+        let fixed = whole.particles.fixed.iter().filter(|&&f| f).count();
+        let ranks = if run.ranks() > 1 { format!(" on {} ranks", run.ranks()) } else { String::new() };
+        println!(
+            "sph run {label}: {D}D gas, {} particles ({fixed} fixed), {} initial condition, dx = {}, {} kernel, η = {}, γ = {}, to t = {end_time:.6}{ranks}, into {}",
+            whole.particles.len(),
+            scene.initial.name(),
+            scene.particles.spacing,
+            kernel.name(),
+            scene.particles.hfact,
+            scene.gas.gamma,
+            dir.display()
+        );
+        if let Some(t) = restart_time {
+            println!("continuing from t = {t}, step {}", whole.steps);
+        }
     }
+    drop(start);
     let checkpoint_every = scene.output.checkpoint_every;
-    let write_checkpoint = |output: &mut Output, sim: &GasSimulation<K, D>, next_frame: u64, dt: f64| {
-        let path = output.folder.record(&[CHECKPOINT])?;
-        sim.to_state(text, next_frame, end_time, dt).write(&path)?;
-        anyhow::Ok(())
+    // Gathers the gas and writes the checkpoint (collective).
+    let write_checkpoint = |output: &mut Option<Output>, run: &GasDistributed<_, K, D>, next_frame: u64, dt: f64| {
+        let written = match (output.as_mut(), run.gather()) {
+            (Some(output), Some(whole)) => {
+                output.folder.record(&[CHECKPOINT]).map_err(anyhow::Error::from).and_then(|path| {
+                    whole.to_state(text, next_frame, end_time, dt).write(&path).map_err(anyhow::Error::from)
+                })
+            }
+            _ => Ok(()),
+        };
+        together(comm, written)
+    };
+    // Gathers the gas and writes frame `k` (collective).
+    let write_frame = |output: &mut Option<Output>, run: &GasDistributed<_, K, D>, k: u64, dt: f64| {
+        let written = match (output.as_mut(), run.gather()) {
+            (Some(output), Some(whole)) => output.frame(&whole, k, dt, &reference),
+            _ => Ok(()),
+        };
+        together(comm, written)
     };
     let setup_s = setup.elapsed().as_secs_f64();
-    let bar = progress::bar((end_time * 1e6).round() as u64, "µ simulated time");
+    let bar = if lead {
+        progress::bar((end_time * 1e6).round() as u64, "µ simulated time")
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
     let started = Instant::now();
-    let (start_time, start_step) = (sim.time, sim.steps);
-    if sim.time <= 0.0 && next_frame == 0 {
-        output.frame(&sim, 0, 0.0, &reference)?;
+    let (start_time, start_step) = (run.gas.time, run.gas.steps);
+    if run.gas.time <= 0.0 && next_frame == 0 {
+        write_frame(&mut output, &run, 0, 0.0)?;
         next_frame = 1;
     }
-    while sim.time < end_time {
+    while run.gas.time < end_time {
         // Steps land on the frame times and on the end time exactly.
         let target = (next_frame as f64 * interval).min(end_time);
-        let target = if target > sim.time { target } else { end_time };
-        dt = match sim.step(target) {
+        let target = if target > run.gas.time { target } else { end_time };
+        dt = match run.step(target) {
             Ok(dt) => dt,
             Err(e) => {
                 bar.finish_and_clear();
@@ -355,47 +410,85 @@ fn run_in<K: Kernel, const D: usize>(
                     Some(t) => format!("; the last good checkpoint is {} (t = {t})", checkpoint.display()),
                     None => String::new(),
                 };
-                bail!("the run stopped: {e}{kept}");
+                return Err(stopped(comm, format!("the run stopped: {e}{kept}")));
             }
         };
-        if sim.time >= target {
-            output.frame(&sim, next_frame, dt, &reference)?;
+        if run.gas.time >= target {
+            write_frame(&mut output, &run, next_frame, dt)?;
             next_frame += 1;
         }
-        let steps = sim.steps - start_step;
+        let steps = run.gas.steps - start_step;
         if checkpoint_every > 0 && steps.is_multiple_of(checkpoint_every) {
-            write_checkpoint(&mut output, &sim, next_frame, dt)?;
-            last_checkpoint = Some(sim.time);
+            write_checkpoint(&mut output, &run, next_frame, dt)?;
+            last_checkpoint = Some(run.gas.time);
         }
-        if signals::stop_requested() {
+        if stop_requested(comm) {
             bar.finish_and_clear();
-            write_checkpoint(&mut output, &sim, next_frame, dt)?;
-            output.folder.finish(Status::Interrupted)?;
-            bail!(
-                "interrupted at t = {}, step {}: checkpoint written to {}; continue with `sph run --restart {}`",
-                sim.time,
-                sim.steps,
-                checkpoint.display(),
-                checkpoint.display()
-            );
+            write_checkpoint(&mut output, &run, next_frame, dt)?;
+            let finished = output.map_or(Ok(()), |o| o.folder.finish(Status::Interrupted));
+            together(comm, finished.map_err(anyhow::Error::from))?;
+            return Err(stopped(
+                comm,
+                format!(
+                    "interrupted at t = {}, step {}: checkpoint written to {}; continue with `sph run --restart {}`",
+                    run.gas.time,
+                    run.gas.steps,
+                    checkpoint.display(),
+                    checkpoint.display()
+                ),
+            ));
         }
-        bar.set_position((sim.time * 1e6).round() as u64);
+        run.keep_balanced(REBALANCE_ABOVE);
+        bar.set_position((run.gas.time * 1e6).round() as u64);
         if steps.is_multiple_of(20) {
             let rate = steps as f64 / started.elapsed().as_secs_f64().max(1e-9);
-            bar.set_message(format!("t = {:.5}, {rate:.0} steps/s", sim.time));
+            bar.set_message(format!("t = {:.5}, {rate:.0} steps/s", run.gas.time));
         }
     }
     bar.finish_and_clear();
-    write_checkpoint(&mut output, &sim, next_frame, dt)?;
+    write_checkpoint(&mut output, &run, next_frame, dt)?;
     let wall_s = started.elapsed().as_secs_f64();
-    let steps = sim.steps - start_step;
+    let steps = run.gas.steps - start_step;
+    let ranks = run.ranks();
+    let finished = match (output, conserved, run.gather()) {
+        (Some(output), Some(conserved), Some(sim)) => {
+            let how = Finished { label, dir, steps, start_time, wall_s, setup_s, ranks };
+            finish(&sim, &reference, output, &conserved, how)
+        }
+        _ => Ok(()),
+    };
+    together(comm, finished)
+}
+
+/// How a gas run went, for its summary.
+struct Finished<'a> {
+    label: &'a str,
+    dir: &'a Path,
+    steps: u64,
+    start_time: f64,
+    wall_s: f64,
+    setup_s: f64,
+    ranks: usize,
+}
+
+/// Prints and writes the summary of the finished run, with its gas `sim`
+/// gathered, and closes the run directory.
+fn finish<K: Kernel, const D: usize>(
+    sim: &GasSimulation<K, D>,
+    reference: &Reference,
+    mut output: Output,
+    conserved: &Conserved<D>,
+    how: Finished,
+) -> anyhow::Result<()> {
+    let Finished { label, dir, steps, start_time, wall_s, setup_s, ranks } = how;
     let moving = sim.particles.fixed.iter().filter(|&&f| !f).count();
     let us = wall_s * 1e6 / (steps.max(1) as f64 * moving.max(1) as f64);
     let (kinetic, thermal) = sim.energies();
-    let energy_change = (kinetic + thermal - energy0) / energy0;
-    let momentum_change = (sim.momentum() - momentum0).norm();
+    let energy_change = (kinetic + thermal - conserved.energy) / conserved.energy;
+    let momentum_change = (sim.momentum() - conserved.momentum).norm();
+    let on_ranks = if ranks > 1 { format!(" on {ranks} ranks") } else { String::new() };
     let mut summary = format!(
-        "finished {label}: t = {:.6} in {steps} steps, {wall_s:.1} s wall time ({setup_s:.1} s set-up), {us:.3} µs per particle-step\n\
+        "finished {label}: t = {:.6} in {steps} steps, {wall_s:.1} s wall time{on_ranks} ({setup_s:.1} s set-up), {us:.3} µs per particle-step\n\
          energy: kinetic {kinetic:.6e}, thermal {thermal:.6e}, total changed by {energy_change:+.2e} (relative); momentum changed by {momentum_change:.2e}; frames in {}\n",
         sim.time,
         dir.join("frames").display(),
@@ -404,9 +497,9 @@ fn run_in<K: Kernel, const D: usize>(
         "scene": label, "dim": D, "particles": sim.particles.len(), "moving_particles": moving, "steps": steps,
         "sim_time": sim.time - start_time, "wall_s": wall_s, "setup_s": setup_s, "us_per_particle_step": us,
         "total_energy_change": energy_change, "momentum_change": momentum_change,
-        "threads": rayon::current_num_threads(),
+        "threads": rayon::current_num_threads(), "ranks": ranks,
     });
-    check(&sim, &reference, &mut output, &mut summary, &mut figures)?;
+    check(sim, reference, &mut output, &mut summary, &mut figures)?;
     print!("{summary}");
     output.folder.write("summary.txt", &summary)?;
     output.folder.write("summary.json", format!("{figures}\n"))?;

@@ -77,16 +77,13 @@ enum Resolved {
 }
 
 /// The scene, checkpoint and run directory of the flags.
-fn prepare(args: &Args, state: &Option<RunState>, comm: &dyn Communicator) -> anyhow::Result<Resolved> {
+fn prepare(args: &Args, state: &Option<RunState>) -> anyhow::Result<Resolved> {
     let gas = match (state, &args.scene) {
         (Some(s), _) => is_gas_scene(&s.scene),
         (None, Some(name)) => load_text(name).is_ok_and(|(text, _)| is_gas_scene(&text)),
         (None, None) => false,
     };
     if gas {
-        if comm.size() > 1 {
-            bail!("gas scenes run on one rank for now: run it without mpirun or --ranks");
-        }
         let (scene, text, label) = resolve(args, state, GasScene::parse, |s, f| s.name_or(f).to_string())?;
         let plan = plan(args, state, scene.end_time, scene.output.interval, &label)?;
         return Ok(Resolved::Gas(Box::new(scene), text, label, plan));
@@ -103,14 +100,14 @@ fn run_on(args: &Args, comm: &dyn Communicator) -> anyhow::Result<()> {
         None => Ok(None),
     };
     let state = together(comm, read)?;
-    let resolved = together(comm, prepare(args, &state, comm))?;
+    let resolved = together(comm, prepare(args, &state))?;
     fn job<'a>(text: &'a str, label: &'a str, plan: &'a Plan, restart: Option<&'a Path>) -> Job<'a> {
         Job { text, label, dir: &plan.out, end_time: plan.end_time, claim: plan.claim, restart }
     }
     let restart = args.restart.as_deref();
     match &resolved {
         Resolved::Gas(scene, text, label, plan) => {
-            rayon::scope(|_| super::gas_run::run(scene, job(text, label, plan, restart), state))
+            super::gas_run::run(scene, job(text, label, plan, restart), state, comm)
         }
         Resolved::Liquid(scene, text, label, plan) => {
             if comm.rank() == 0 {
@@ -480,15 +477,15 @@ fn fluid_xz<const D: usize>(sim: &Simulation<D>) -> impl Iterator<Item = (f64, f
 }
 
 /// The imbalance of the ranks' costs past which they are rebalanced (SWIFT's 5%).
-const REBALANCE_ABOVE: f64 = 1.05;
+pub(super) const REBALANCE_ABOVE: f64 = 1.05;
 
 /// A failed step: the first rank says why; the others end without a word.
-fn stopped(comm: &dyn Communicator, why: String) -> anyhow::Error {
+pub(super) fn stopped(comm: &dyn Communicator, why: String) -> anyhow::Error {
     if comm.rank() == 0 { anyhow::anyhow!(why) } else { Reported.into() }
 }
 
 /// Whether a signal asked any rank to stop (collective).
-fn stop_requested(comm: &dyn Communicator) -> bool {
+pub(super) fn stop_requested(comm: &dyn Communicator) -> bool {
     let mut flag = [if signals::stop_requested() { 1.0 } else { 0.0 }];
     if comm.size() > 1 {
         comm.all_reduce_max_f64(&mut flag);
@@ -519,7 +516,7 @@ fn run_in<const D: usize>(
     // The first rank claims the run directory; the front is measured from
     // where the fluid started, before any restart.
     let opened = match &start {
-        Some(whole) => open_output(scene, dir, label, claim, text, &checkpoint, whole, restart_time).map(Some),
+        Some(whole) => open_output(scene, dir, label, claim, text, whole, restart_time).map(Some),
         None => Ok(None),
     };
     let mut output = together(comm, opened)?;
@@ -658,29 +655,36 @@ fn run_in<const D: usize>(
 /// Claims the run directory and opens the output of `whole`, the gathered
 /// initial (or restarted) state; the front of a restarted dam break is
 /// measured from the scene's initial state.
-#[allow(clippy::too_many_arguments)]
 fn open_output<'a, const D: usize>(
     scene: &'a Scene,
     dir: &Path,
     label: &str,
     claim: Claim,
     text: &str,
-    checkpoint: &Path,
     whole: &Simulation<D>,
     restart_time: Option<f64>,
 ) -> anyhow::Result<Output<'a, D>> {
     let start_state = if restart_time.is_some() { Some(Simulation::<D>::from_scene(scene)?) } else { None };
+    let folder = claim_run_folder(dir, label, claim)?;
+    let continuing = claim == Claim::Continue;
+    let mut output =
+        Output::new(folder, scene, start_state.as_ref().unwrap_or(whole), restart_time.filter(|_| continuing));
+    output.folder.write("scene.toml", text)?;
+    Ok(output)
+}
+
+/// Claims the run directory `dir` of a run labelled `label` (a directory
+/// holding a checkpoint is refused with the restart command as the way on),
+/// and empties it of an earlier run's files when overwriting.
+pub(super) fn claim_run_folder(dir: &Path, label: &str, claim: Claim) -> anyhow::Result<RunFolder> {
+    let checkpoint = dir.join(CHECKPOINT);
     let hint = format!("sph run --restart {}", checkpoint.display());
     let mut folder = RunFolder::claim(dir, "run", Some(label), claim, checkpoint.exists().then_some(hint))
         .with_context(|| format!("run directory {}", dir.display()))?;
     if claim == Claim::Overwrite {
         folder.discard_previous()?;
     }
-    let continuing = claim == Claim::Continue;
-    let mut output =
-        Output::new(folder, scene, start_state.as_ref().unwrap_or(whole), restart_time.filter(|_| continuing));
-    output.folder.write("scene.toml", text)?;
-    Ok(output)
+    Ok(folder)
 }
 
 /// How a run went, for its summary.

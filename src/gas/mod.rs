@@ -423,8 +423,10 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
     }
 
     /// One kick–drift–kick step towards `end_time`; returns the step taken.
+    /// Runs on a worker of the current rayon pool (the caller waits once, not
+    /// once per parallel pass).
     pub fn step(&mut self, end_time: f64) -> Result<f64, GasError> {
-        self.step_with(end_time, &mut OneRank)
+        rayon::scope(|_| self.step_with(end_time, &mut OneRank))
     }
 
     /// [`step`](Self::step) of this rank's particles, with the others'
