@@ -91,6 +91,18 @@ pub fn select<const D: usize>(set: &mut impl PerParticle<D>, order: &[usize]) {
     }
 }
 
+/// The bytes one particle of `set` takes in a message (what a ghost costs).
+pub fn bytes_per_particle<const D: usize>(set: &impl PerParticle<D>) -> u64 {
+    set.fields()
+        .iter()
+        .map(|field| match field {
+            Field::Vector(_) => 8 * D as u64,
+            Field::Scalar(_) | Field::Integer(_) => 8,
+            Field::Flag(_) => 1,
+        })
+        .sum()
+}
+
 /// The particles `indices` of `set` as one message: the count, then each
 /// field's values in the registry's order.
 pub fn pack<const D: usize>(set: &impl PerParticle<D>, indices: &[usize]) -> Vec<u8> {

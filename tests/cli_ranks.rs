@@ -138,7 +138,10 @@ fn a_failure_on_one_rank_stops_every_rank_with_one_message() {
 
 #[test]
 fn what_cannot_run_on_several_ranks_is_refused() {
-    for (args, says) in [(vec!["run", "dam-break-2d", "--ranks", "0"], "from 1 to 64")] {
+    for (args, says) in [
+        (vec!["run", "dam-break-2d", "--ranks", "0"], "from 1 to 64"),
+        (vec!["run", "sod-1d", "--ranks", "65"], "from 1 to 64"),
+    ] {
         let out = sph(&args);
         assert_eq!(out.status.code(), Some(2), "{args:?}");
         let stderr = String::from_utf8_lossy(&out.stderr);

@@ -5,6 +5,7 @@ use anyhow::bail;
 use serde::Serialize;
 use sph::decomposition::{KeyGrid, MAX_DRY_RUN_RANKS, Report, particle_costs};
 use sph::domain::Domain;
+use sph::fields::bytes_per_particle;
 use sph::kernels::{Kernel, KernelVisitor};
 use sph::math::Vector;
 use sph::scene::{GasScene, Scene, is_gas_scene, load_text_with};
@@ -38,8 +39,11 @@ fn ranks(s: &str) -> Result<usize, String> {
 struct State<const D: usize> {
     domain: Domain<D>,
     positions: Vec<Vector<D>>,
-    /// The interaction reach of each particle (m).
+    /// The interaction reach of each particle (m), for its cost.
     reach: Vec<f64>,
+    /// How far the halo reaches (m), as a run sizes it: the key grid's cells
+    /// are this wide.
+    halo: f64,
     /// Particles whose neighbours cost work (fluid, moving gas).
     active: Vec<bool>,
     /// Bytes of one ghost's state per step.
@@ -88,8 +92,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
 }
 
-/// The liquid solvers' initial state. A ghost carries position, velocity,
-/// mass, density, pressure, id and the wall flag.
+/// The liquid solvers' initial state. A ghost carries every per-particle
+/// array of the state (the registry of `sph::fields`).
 fn liquid_state<const D: usize>(scene: &Scene) -> anyhow::Result<State<D>> {
     let sim = Simulation::<D>::from_scene(scene)?;
     let n = sim.particles.len();
@@ -97,14 +101,14 @@ fn liquid_state<const D: usize>(scene: &Scene) -> anyhow::Result<State<D>> {
         domain: sim.domain,
         positions: sim.particles.position.clone(),
         reach: vec![sim.model.support_radius; n],
+        halo: sim.halo_reach(),
         active: sim.wall.iter().map(|w| !w).collect(),
-        ghost_bytes: (8 * (2 * D + 3) + 8 + 1) as u64,
+        ghost_bytes: bytes_per_particle(&sim),
     })
 }
 
 /// The gas solver's initial state, with its smoothing lengths. A ghost carries
-/// position, velocity, mass, internal energy, h, ρ, Ω, pressure, sound speed,
-/// α, id and the fixed flag.
+/// every per-particle array of the gas.
 fn gas_state<K: Kernel, const D: usize>(scene: &GasScene, kernel: K) -> anyhow::Result<State<D>> {
     let sim = sph::gas::GasSimulation::<K, D>::from_scene(scene, kernel)?;
     let p = &sim.particles;
@@ -112,14 +116,15 @@ fn gas_state<K: Kernel, const D: usize>(scene: &GasScene, kernel: K) -> anyhow::
         domain: *sim.domain(),
         positions: p.position.clone(),
         reach: p.smoothing_length.iter().map(|h| 2.0 * h).collect(),
+        halo: sim.halo_reach(),
         active: p.fixed.iter().map(|f| !f).collect(),
-        ghost_bytes: (8 * (2 * D + 8) + 8 + 1) as u64,
+        ghost_bytes: bytes_per_particle(&sim),
     })
 }
 
 /// Decomposes a state and prints the report.
 fn report<const D: usize>(args: &Args, label: &str, state: State<D>) -> anyhow::Result<()> {
-    let reach = state.reach.iter().copied().fold(0.0, f64::max);
+    let reach = state.halo;
     let costs = particle_costs(&state.domain, &state.positions, &state.reach, &state.active)?;
     let grid = KeyGrid::new(&state.domain, reach)?;
     let report = Report::new(&grid, &state.positions, &costs, reach, args.ranks, state.ghost_bytes);

@@ -174,6 +174,15 @@ impl<K: Kernel, const D: usize> Ghosted<D> for GasSimulation<K, D> {
     }
 }
 
+impl<K: Kernel, const D: usize> GasSimulation<K, D> {
+    /// How far from a rank's cells its ghosts reach at the next step: the
+    /// first search of the smoothing lengths, `2.4 max h` (a step whose
+    /// search must reach further widens the halo).
+    pub fn halo_reach(&self) -> f64 {
+        first_reach(self.particles.smoothing_length.iter().copied().fold(0.0, f64::max))
+    }
+}
+
 /// One rank of a gas distributed over the ranks of `comm`.
 pub struct GasDistributed<'c, C: Communicator, K: Kernel, const D: usize> {
     /// This rank's particles (the owned ones between steps).
@@ -197,9 +206,8 @@ impl<'c, C: Communicator, K: Kernel, const D: usize> GasDistributed<'c, C, K, D>
 
     /// Keeps the particles of this rank's key range of the whole set `gas`.
     pub fn split(comm: &'c C, mut gas: GasSimulation<K, D>) -> Result<Self, GasError> {
-        let largest_h = gas.particles.smoothing_length.iter().copied().fold(0.0, f64::max);
         // Cells as wide as the first search of a step, on the scene's box.
-        let reach = first_reach(largest_h);
+        let reach = gas.halo_reach();
         let width = if reach > 0.0 { reach } else { 1.0 };
         let grid = KeyGrid::new(&gas.domain, width).map_err(|e| GasError::Invalid(e.to_string()))?;
         let costs = if comm.size() == 1 {

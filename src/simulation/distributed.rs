@@ -137,6 +137,16 @@ impl<C: Communicator, const D: usize> Ranks<D> for Link<'_, C, D> {
     }
 }
 
+impl<const D: usize> Simulation<D> {
+    /// How far from a rank's cells its ghosts reach: the kernel's support, and
+    /// the particles a node of the remeshing lattice sums where it remeshes.
+    pub fn halo_reach(&self) -> f64 {
+        let remeshing =
+            if self.model.remesh_every > 0 { super::remesh::remesh_reach::<D>(self.model.spacing) } else { 0.0 };
+        self.model.support_radius.max(remeshing)
+    }
+}
+
 /// One rank of a simulation distributed over the ranks of `comm`.
 pub struct Distributed<'c, C: Communicator, const D: usize> {
     /// This rank's particles (the owned ones between steps).
@@ -171,10 +181,7 @@ impl<'c, C: Communicator, const D: usize> Distributed<'c, C, D> {
 
     /// Keeps the particles of this rank's key range of the whole set `sim`.
     fn split(comm: &'c C, mut sim: Simulation<D>) -> Result<Self, super::BuildError> {
-        // Ghosts reach the particles a node of the remeshing lattice sums, too.
-        let remeshing =
-            if sim.model.remesh_every > 0 { super::remesh::remesh_reach::<D>(sim.model.spacing) } else { 0.0 };
-        let reach = sim.model.support_radius.max(remeshing);
+        let reach = sim.halo_reach();
         let grid = KeyGrid::new(&sim.domain, reach)?;
         let costs = if comm.size() == 1 {
             Vec::new()
