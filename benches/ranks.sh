@@ -8,11 +8,13 @@
 #
 #   benches/ranks.sh                      # dam-break-3d to t = 0.004 s, R = 3
 #   SCENE=dam-break-2d END=0.05 R=5 benches/ranks.sh
+#   SCENE=sedov-3d SET=particles.spacing=0.03125 END=0.002 benches/ranks.sh   # the gas solver
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SCENE=${SCENE:-dam-break-3d}
 END=${END:-0.004}
 R=${R:-3}
+SET=${SET:-}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cargo build --release --quiet && cp target/release/sph "$work/sph-default"
@@ -21,7 +23,9 @@ mpirun=(mpirun --allow-run-as-root --oversubscribe)
 run() { # NAME COMMAND…: one run into its own folder; prints wall_s
     local name=$1
     shift
-    "$@" run "$SCENE" --end-time "$END" --out "$work/$name" --overwrite >/dev/null
+    local set=()
+    [ -n "$SET" ] && set=(--set "$SET")
+    "$@" run "$SCENE" "${set[@]}" --end-time "$END" --out "$work/$name" --overwrite >/dev/null
     python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["wall_s"])' "$work/$name/summary.json"
 }
 declare -A times
