@@ -87,6 +87,7 @@ pub mod domain;
 pub mod exact;
 pub mod fields;
 pub mod gas;
+pub mod geometry;
 pub mod integrate;
 pub mod io;
 pub mod kernels;
