@@ -81,6 +81,7 @@
 //! `sph run` does the same with frames, diagnostics and checkpoints.
 #![warn(missing_docs)]
 
+pub mod bodies;
 pub mod comm;
 pub mod decomposition;
 pub mod domain;

@@ -30,8 +30,11 @@ fn corpus(kind: &str) -> Vec<Vec<u8>> {
     if kind == "scene" {
         dirs.push(root.join("scenes"));
     }
-    let mut files: Vec<_> =
-        dirs.iter().flat_map(|d| std::fs::read_dir(d).unwrap().map(|e| e.unwrap().path())).collect();
+    let mut files: Vec<_> = dirs
+        .iter()
+        .flat_map(|d| std::fs::read_dir(d).unwrap().map(|e| e.unwrap().path()))
+        .filter(|path| path.is_file())
+        .collect();
     files.sort();
     let seeds: Vec<Vec<u8>> = files.iter().map(|f| std::fs::read(f).unwrap()).collect();
     assert!(!seeds.is_empty(), "no corpus for {kind}");
