@@ -10,26 +10,9 @@ use sph::scene::Scene;
 use sph::simulation::Simulation;
 use sph::studies::{dam_break, hydrostatic, poiseuille, taylor_green};
 
-fn parse(text: &str) -> Scene {
-    Scene::parse(text, "test").unwrap_or_else(|e| panic!("{e}"))
-}
+mod common;
 
-/// A built-in scene with some lines replaced.
-fn built_in(name: &str, edits: &[(&str, &str)]) -> Scene {
-    let (_, _, text) = sph::scene::BUILT_IN.iter().find(|b| b.0 == name).unwrap();
-    let mut text = text.to_string();
-    for (from, to) in edits {
-        assert!(text.contains(from), "{name} has no `{from}`");
-        text = text.replacen(from, to, 1);
-    }
-    parse(&text)
-}
-
-fn run_to<const D: usize>(sim: &mut Simulation<D>, end: f64) {
-    while sim.time < end * (1.0 - 1e-12) {
-        sim.step(end).unwrap_or_else(|e| panic!("{e}"));
-    }
-}
+use common::{built_in, parse, run_to};
 
 /// Plane Poiseuille flow between plates 1 mm apart, `n` particles across, ten
 /// columns wide (periodic), with `kernel` at `H = ratio · dx`, to t = 0.8 s.

@@ -1,4 +1,7 @@
-//! Bodies in the fluid: walls that move by a prescribed motion ([`motion`]).
-//! Floating bodies, their forces and their place in scenes are to come.
+//! Bodies in the fluid: walls that move by a prescribed motion ([`motion`],
+//! [`Kinematic`]). Floating bodies are to come.
 
+mod kinematic;
 pub mod motion;
+
+pub use kinematic::{Kinematic, owner_of};

@@ -9,6 +9,7 @@
 //! p(t) = pivot + d(t) + R(θ(t)) (p₀ − pivot),   v(t) = d′(t) + θ′(t) k × (p(t) − pivot − d(t))
 //! ```
 //! with `k` the unit axis (z in 2D). The motions:
+//! - **translation**: `d(t) = u t`, a constant velocity `u`;
 //! - **piston**: `d(t) = ½ S sin(2πt/T) ê`, a stroke `S` (the full
 //!   back-and-forth excursion) along `ê`, period `T`;
 //! - **flap**: `θ(t) = θ₀ sin(2πt/T)` about a hinge;
@@ -23,6 +24,11 @@ use std::f64::consts::PI;
 /// A prescribed rigid motion.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Motion<const D: usize> {
+    /// A translation at a constant velocity (a towing carriage, a sliding plate).
+    Translation {
+        /// The velocity (m/s).
+        velocity: Vector<D>,
+    },
     /// A sinusoidal translation.
     Piston {
         /// The unit direction of the stroke.
@@ -82,10 +88,14 @@ pub struct Pose<const D: usize> {
     pub displacement: Vector<D>,
     /// Its rate `d′(t)`.
     pub velocity: Vector<D>,
+    /// Its second rate `d″(t)` (zero within a table's interval).
+    pub acceleration: Vector<D>,
     /// The angle `θ(t)` (rad).
     pub angle: f64,
     /// Its rate `θ′(t)` (rad/s).
     pub angular_velocity: f64,
+    /// Its second rate `θ″(t)` (rad/s²).
+    pub angular_acceleration: f64,
 }
 
 impl<const D: usize> Motion<D> {
@@ -96,21 +106,32 @@ impl<const D: usize> Motion<D> {
             axis: unit(axis),
             displacement: Vector::zeros(),
             velocity: Vector::zeros(),
+            acceleration: Vector::zeros(),
             angle: 0.0,
             angular_velocity: 0.0,
+            angular_acceleration: 0.0,
         };
         match self {
+            Motion::Translation { velocity } => {
+                Pose { displacement: *velocity * t, velocity: *velocity, ..still(Vector::zeros(), [0.0, 0.0, 1.0]) }
+            }
             Motion::Piston { direction, stroke, period } => {
                 let w = 2.0 * PI / period;
                 Pose {
                     displacement: *direction * (0.5 * stroke * (w * t).sin()),
                     velocity: *direction * (0.5 * stroke * w * (w * t).cos()),
+                    acceleration: *direction * (-0.5 * stroke * w * w * (w * t).sin()),
                     ..still(Vector::zeros(), [0.0, 0.0, 1.0])
                 }
             }
             Motion::Flap { hinge, axis, amplitude_degrees, period } => {
                 let (w, a) = (2.0 * PI / period, amplitude_degrees.to_radians());
-                Pose { angle: a * (w * t).sin(), angular_velocity: a * w * (w * t).cos(), ..still(*hinge, *axis) }
+                Pose {
+                    angle: a * (w * t).sin(),
+                    angular_velocity: a * w * (w * t).cos(),
+                    angular_acceleration: -a * w * w * (w * t).sin(),
+                    ..still(*hinge, *axis)
+                }
             }
             Motion::Rotation { centre, axis, omega } => {
                 Pose { angle: omega * t, angular_velocity: *omega, ..still(*centre, *axis) }
@@ -151,17 +172,37 @@ impl<const D: usize> Pose<D> {
         self.pivot + self.displacement + rotate(self.axis, self.angle, p0 - self.pivot)
     }
 
-    /// The velocity of the body point that is now at `p`.
+    /// A body direction `n0` (at `t = 0`) as it is turned now.
+    pub fn turn(&self, n0: Vector<D>) -> Vector<D> {
+        rotate(self.axis, self.angle, n0)
+    }
+
+    /// The velocity of the body point that is now at `p`:
+    /// `d′ + θ′ k × r`, `r` from the moved pivot.
     pub fn velocity_at(&self, p: Vector<D>) -> Vector<D> {
+        self.velocity + self.spin(p) * self.angular_velocity
+    }
+
+    /// The acceleration of the body point that is now at `p`:
+    /// `d″ + θ″ k × r − θ′² r⊥`, with `r⊥` the part of `r` across the axis.
+    pub fn acceleration_at(&self, p: Vector<D>) -> Vector<D> {
+        let r = p - self.pivot - self.displacement;
+        let k = Vector::<D>::from_fn(|c| if D == 2 { 0.0 } else { self.axis[c] });
+        let across = r - k * k.dot(r);
+        let w = self.angular_velocity;
+        self.acceleration + self.spin(p) * self.angular_acceleration - across * (w * w)
+    }
+
+    /// `k × r` for the body point now at `p`.
+    fn spin(&self, p: Vector<D>) -> Vector<D> {
         let r = p - self.pivot - self.displacement;
         let k = self.axis;
-        let spin = Vector::<D>::from_fn(|c| match (D, c) {
+        Vector::<D>::from_fn(|c| match (D, c) {
             (2, 0) => -k[2] * r[1],
             (2, 1) => k[2] * r[0],
             (3, _) => k[(c + 1) % 3] * r[(c + 2) % 3] - k[(c + 2) % 3] * r[(c + 1) % 3],
             _ => 0.0,
-        });
-        self.velocity + spin * self.angular_velocity
+        })
     }
 }
 
@@ -248,15 +289,25 @@ impl<const D: usize> Series<D> {
 mod tests {
     use super::*;
 
-    /// The velocity of a moving point against the central difference of its place.
+    /// The velocity and acceleration of a moving point against the central
+    /// differences of its place, and its turned direction against that of
+    /// two of its points.
     fn check_velocity<const D: usize>(motion: &Motion<D>, p0: Vector<D>, times: &[f64]) {
         let h = 1e-6;
         for &t in times {
             let pose = motion.pose(t);
             let p = pose.place(p0);
-            let numeric = (motion.pose(t + h).place(p0) - motion.pose(t - h).place(p0)) * (0.5 / h);
+            let at = |t: f64| motion.pose(t).place(p0);
+            let numeric = (at(t + h) - at(t - h)) * (0.5 / h);
             let exact = pose.velocity_at(p);
             assert!((numeric - exact).norm() < 1e-6 * (1.0 + exact.norm()), "t = {t}: {exact:?} against {numeric:?}");
+            let h2 = 1e-4;
+            let numeric = (at(t + h2) - p * 2.0 + at(t - h2)) * (1.0 / (h2 * h2));
+            let exact = pose.acceleration_at(p);
+            assert!((numeric - exact).norm() < 1e-5 * (1.0 + exact.norm()), "t = {t}: {exact:?} against {numeric:?}");
+            let n0 = Vector::<D>::from_fn(|k| 0.3 + k as f64);
+            let turned = pose.place(p0 + n0) - p;
+            assert!((pose.turn(n0) - turned).norm() < 1e-12, "t = {t}: turned direction");
         }
     }
 

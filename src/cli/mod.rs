@@ -5,6 +5,7 @@ mod decompose;
 mod density;
 mod figures;
 mod gas_run;
+mod probe_log;
 mod progress;
 mod ranks;
 mod run;

@@ -2,6 +2,7 @@
 //! and restarts; `sph scenes`: the built-in scenes.
 
 use super::figures::{RunFigures, time_split};
+use super::probe_log::ProbeLog;
 use super::ranks::{self, Reported, together};
 use super::{positive, progress, signals};
 use anyhow::{Context, bail};
@@ -534,6 +535,16 @@ fn run_in<const D: usize>(
             significant(whole.model.eos.reference_sound_speed()),
             dir.display()
         );
+        if whole.cleared > 0 {
+            println!(
+                "{} fluid lattice points left out: in a mesh wall, or within half a spacing of its surface",
+                whole.cleared
+            );
+        }
+        if !whole.bodies.is_empty() {
+            let names: Vec<&str> = whole.bodies.iter().map(|b| b.name.as_str()).collect();
+            println!("moving walls: {}", names.join(", "));
+        }
         if let Some(t) = restart_time {
             println!("continuing from t = {t} s, step {}", whole.step);
         }
@@ -576,6 +587,22 @@ fn run_in<const D: usize>(
         write_frame(&mut output, &run, 0)?;
         next_frame = 1;
     }
+    let kept = (claim == Claim::Continue).then_some(dir);
+    let mut probes = ProbeLog::<D>::new(scene, restart_time, kept);
+    // Samples the probes if due (collective).
+    let mut sample = |output: &mut Option<Output<D>>, run: &Distributed<_, D>| {
+        if !probes.due(run.sim.time) {
+            return Ok(());
+        }
+        let whole = run.gather();
+        let written = match (output.as_mut(), whole) {
+            (Some(output), Some(whole)) => probes.record(&whole, &mut output.folder),
+            _ => Ok(()),
+        };
+        probes.advance(run.sim.time);
+        together(comm, written)
+    };
+    sample(&mut output, &run)?;
     let mut removed = 0usize;
     while run.sim.time < end_time * (1.0 - 1e-12) {
         let report = match run.step(end_time) {
@@ -606,6 +633,7 @@ fn run_in<const D: usize>(
             }
         }
         let steps = sim.step - start_step;
+        sample(&mut output, &run)?;
         if sim.time >= next_frame as f64 * interval * (1.0 - 1e-9) || sim.time >= end_time * (1.0 - 1e-12) {
             write_frame(&mut output, &run, next_frame)?;
             next_frame += 1;
@@ -639,12 +667,16 @@ fn run_in<const D: usize>(
     }
     bar.finish_and_clear();
     write_checkpoint(&mut output, &run, next_frame)?;
+    if let Some(output) = output.as_mut() {
+        probes.plot(&mut output.folder, label)?;
+    }
     let wall_time = started.elapsed().as_secs_f64();
     let steps = run.sim.step - start_step;
     let whole = run.gather();
     let finished = match (output, whole) {
         (Some(output), Some(whole)) => {
-            let run = Finished { label, steps, start_time, wall_time, setup_s, removed, ranks: run.ranks() };
+            let notes = probes.wave_maker(scene, end_time).unwrap_or_default();
+            let run = Finished { label, steps, start_time, wall_time, setup_s, removed, ranks: run.ranks(), notes };
             finish(scene, output, &whole, run)
         }
         _ => Ok(()),
@@ -696,6 +728,8 @@ struct Finished<'a> {
     setup_s: f64,
     removed: usize,
     ranks: usize,
+    /// Lines for the summary from the probes' analyses.
+    notes: String,
 }
 
 /// Prints and writes the summary of the finished run, with its state `sim`
@@ -706,7 +740,7 @@ fn finish<const D: usize>(
     sim: &Simulation<D>,
     run: Finished,
 ) -> anyhow::Result<()> {
-    let Finished { label, steps, start_time, wall_time, setup_s, removed, ranks } = run;
+    let Finished { label, steps, start_time, wall_time, setup_s, removed, ranks, notes } = run;
     let dir = output.folder.path().to_path_buf();
     let d = sim.diagnostics();
     let incompressible = sim.model.solver.is_incompressible();
@@ -768,6 +802,7 @@ fn finish<const D: usize>(
         summary.push_str(&format!("fluid particles clinging to a wall away from the fluid: {}\n", glued.len()));
     }
     summary.push_str(&analyses(scene, sim, &output.energies));
+    summary.push_str(&notes);
     print!("{summary}");
     output.folder.write("summary.txt", &summary)?;
     output.folder.write("summary.json", format!("{}\n", figures.json()))?;
@@ -825,8 +860,9 @@ fn analyses<const D: usize>(scene: &Scene, sim: &Simulation<D>, energies: &[(f64
     }
     if a.poiseuille {
         let nu = m.viscosity.kinematic(m.rest_density).unwrap_or(0.0);
-        let low = scene.fluid.iter().map(|f| f.min[1]).fold(f64::INFINITY, f64::min);
-        let high = scene.fluid.iter().map(|f| f.max[1]).fold(f64::NEG_INFINITY, f64::max);
+        let boxes = || scene.fluid.iter().filter(|f| f.has_box());
+        let low = boxes().map(|f| f.min[1]).fold(f64::INFINITY, f64::min);
+        let high = boxes().map(|f| f.max[1]).fold(f64::NEG_INFINITY, f64::max);
         let samples = fluid().map(|i| (p.position[i][1] - low, p.velocity[i][0]));
         if let Some(fit) = poiseuille::fitted_viscosity(samples, m.gravity[0], high - low) {
             out.push_str(&format!(

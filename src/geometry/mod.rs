@@ -26,7 +26,7 @@ mod mesh;
 mod read;
 
 pub use mesh::{Closest, FaceBins, Mesh, Transform};
-pub use read::read_mesh;
+pub use read::{parse_mesh, read_mesh};
 
 use thiserror::Error;
 

@@ -11,12 +11,22 @@ use std::path::Path;
 /// The closed triangle mesh of an `.obj` or `.stl` file.
 pub fn read_mesh(path: &Path) -> Result<Mesh<3>, MeshError> {
     let name = path.display().to_string();
-    let fail = |why: String| MeshError::Read { source_name: name.clone(), why };
-    let extension = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
+    let bytes = std::fs::read(path).map_err(|e| MeshError::Read { source_name: name.clone(), why: e.to_string() })?;
+    parse_mesh(&name, &bytes)
+}
+
+/// The closed triangle mesh of the contents of an `.obj` or `.stl` file
+/// named `source_name` (whose extension says the format).
+pub fn parse_mesh(source_name: &str, bytes: &[u8]) -> Result<Mesh<3>, MeshError> {
+    let fail = |why: String| MeshError::Read { source_name: source_name.to_string(), why };
+    let extension = Path::new(source_name).extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
     let (vertices, faces) = match extension.as_deref() {
         Some("obj") => {
             let options = tobj::LoadOptions { triangulate: true, single_index: false, ..Default::default() };
-            let (models, _) = tobj::load_obj(path, &options).map_err(|e| fail(e.to_string()))?;
+            let mut reader = std::io::BufReader::new(bytes);
+            // Materials do not matter to a boundary: none are loaded.
+            let (models, _) = tobj::load_obj_buf(&mut reader, &options, |_| Err(tobj::LoadError::OpenFileFailed))
+                .map_err(|e| fail(e.to_string()))?;
             let mut vertices = Vec::new();
             let mut faces = Vec::new();
             for model in models {
@@ -29,15 +39,15 @@ pub fn read_mesh(path: &Path) -> Result<Mesh<3>, MeshError> {
             merged(vertices, faces)
         }
         Some("stl") => {
-            let mut file = std::fs::File::open(path).map_err(|e| fail(e.to_string()))?;
-            let mesh = stl_io::read_stl(&mut file).map_err(|e| fail(format!("not a readable STL file: {e}")))?;
+            let mut cursor = std::io::Cursor::new(bytes);
+            let mesh = stl_io::read_stl(&mut cursor).map_err(|e| fail(format!("not a readable STL file: {e}")))?;
             let vertices = mesh.vertices.iter().map(|v| Vector::new(v.0.map(f64::from))).collect();
             let faces = mesh.faces.iter().map(|f| f.vertices.map(|v| v as u32)).collect();
             (vertices, faces)
         }
         _ => return Err(fail("the file name must end in .obj or .stl".into())),
     };
-    Mesh::new(&name, vertices, faces)
+    Mesh::new(source_name, vertices, faces)
 }
 
 /// The mesh with every set of bit-identical vertices made one (the first).

@@ -43,7 +43,8 @@ impl<const D: usize> WallSums<D> {
         self.density_offset += r_wf * (rho_f * w);
     }
 
-    /// The wall pressure of a static wall under gravity `g`; `None` without
+    /// The wall pressure under the body acceleration `g` (gravity less the
+    /// wall's own acceleration, for a moving wall); `None` without
     /// fluid neighbours.
     pub fn finish(&self, g: Vector<D>) -> Option<f64> {
         if self.weight <= 0.0 {

@@ -24,19 +24,45 @@
 //! [[fluid]]                    # blocks of fluid on the lattice, any number ≥ 1
 //! min = [0.0, 0.0]             # m
 //! max = [0.146, 0.292]         # m
+//! mesh = { points = [[0.0, 0.0], [0.1, 0.0], [0.0, 0.1]] }   # or the inside of a closed mesh (see below),
+//!                              # on the domain's lattice (min + dx/2), cut by min/max when given too
+//! below = { point = [0.0, 0.2], normal = [0.0, 1.0] }        # optional: only the fluid below this plane
 //! hydrostatic = true           # start at hydrostatic pressure below the block top (needs gravity)
 //! [fluid.velocity]             # optional initial velocity
 //! type = "uniform"             # "uniform" (value, m/s) or "taylor-green" (amplitude, m/s; 2D)
 //! value = [0.0, 0.0]
 //!
-//! [[wall]]                     # solid boxes filled with wall particles
-//! min = [-0.012, -0.012]
+//! [[wall]]                     # solid boxes, or the solid side of closed meshes, filled with wall particles
+//! name = "piston"              # optional label (letters, digits, - and _)
+//! min = [-0.012, -0.012]       # a box ...
 //! max = [0.596, 0.0]
+//! mesh = { file = "meshes/cylinder-tank.obj", scale = 1.0, rotate = { axis = [0.0, 0.0, 1.0], degrees = 0.0 }, translate = [0.0, 0.0, 0.0] }
+//!                              # ... or a closed mesh: `file` an .obj or .stl (3D, relative to the scene file;
+//!                              # the names of scenes/meshes/ are built in), `points` a polygon (2D); scale (one
+//!                              # factor or one per axis), then rotate (degrees; no axis in 2D), then translate.
+//!                              # Walls are ⌈H/dx⌉ spacings deep, with normals and depths from the surface;
+//!                              # fluid in the solid or closer than dx/2 to the surface is left out (and counted)
+//! solid = "inside"             # "inside" (an obstacle) | "outside" (a tank's cavity)
+//! [wall.motion]                # optional prescribed motion (2D, 3D), its velocity in the wall conditions
+//! type = "piston"              # "translation" (velocity) | "piston" (direction, stroke m, period s)
+//!                              # | "flap" (hinge, axis, amplitude in degrees, period) | "rotation" (centre, axis,
+//!                              # omega rad/s) | "series" (file: CSV `t, x, y[, z], angle` in degrees; pivot, axis)
 //!
 //! [[container]]                # walls around a box, `thickness` thick (default: ⌈H/dx⌉ layers)
 //! inner_min = [0.0, 0.0]
 //! inner_max = [0.584, 0.4]
 //! open_top = true              # no wall above (along the last axis)
+//!
+//! [[damping]]                  # a sponge layer: velocities × exp(−rate f² dt), f from 0 at start to 1 at end
+//! start = [2.5, 0.0]           # m
+//! end = [4.0, 0.0]             # m, ≠ start
+//! rate = 10.0                  # 1/s, ≥ 0
+//!
+//! [[probe]]                    # sampled into probes.csv (and probes.png) every output.probe_interval
+//! name = "gauge"               # its columns: NAME_p, NAME_vx, … (point) or NAME_elevation
+//! type = "elevation"           # "point" (pressure, velocity: Shepard-normalised SPH sums of the fluid)
+//!                              # | "elevation" (the free surface on the vertical line through `at`)
+//! at = [1.5, 0.0]              # m
 //!
 //! [boundary]
 //! no_slip = true               # no-slip walls, or free slip (false), for viscous terms; default: no-slip
@@ -87,6 +113,7 @@
 //! csv = false                  # CSV snapshots
 //! text = false                 # text snapshots (the report's layout)
 //! checkpoint_every = 2000      # steps between checkpoints (0: only at the end and on Ctrl-C)
+//! probe_interval = 0.01        # s between probe samples (default: interval)
 //! max_density_error = 0.2      # stop when max |ρ/ρ₀ − 1| exceeds this, in (0, 10]
 //! reorder_every = 20           # steps between z-order reorderings of the particles (0: never)
 //!
@@ -110,6 +137,8 @@
 //! hydrostatic = false          # the final pressure against ρ₀ g d in depth bins
 //! taylor_green = false         # the kinetic energy against exp(−16π²νt/L²) (periodic square, laminar viscosity)
 //! poiseuille = false           # the viscosity fitted to the final profile (flow along x between walls, laminar viscosity)
+//! wave_maker = false           # the waves at the first elevation probe over the run's second half against piston
+//!                              # wave-maker theory (needs a piston wall, an elevation probe and a box of still water)
 //! ```
 //!
 //! Unknown keys and out-of-range values are refused with the key's path;
@@ -119,6 +148,7 @@
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
 pub mod gas;
+pub mod mesh;
 mod schema;
 
 pub use gas::{GasScene, is_gas_scene};
@@ -177,6 +207,21 @@ pub const BUILT_IN: &[(&str, &str, &str)] = &[
         include_str!("../../scenes/taylor-green-2d.toml"),
     ),
     ("poiseuille-2d", "flow between plates driven by a body force", include_str!("../../scenes/poiseuille-2d.toml")),
+    (
+        "wave-tank-2d",
+        "a piston wave maker in a 4 m tank with a damping zone, against first-order theory",
+        include_str!("../../scenes/wave-tank-2d.toml"),
+    ),
+    (
+        "mesh-tank-3d",
+        "water sloshing in a cylindrical tank given as a mesh, released tilted",
+        include_str!("../../scenes/mesh-tank-3d.toml"),
+    ),
+    (
+        "obstacle-3d",
+        "SPHERIC benchmark 2: a dam break against a box obstacle given as a mesh",
+        include_str!("../../scenes/obstacle-3d.toml"),
+    ),
     ("sod-1d", "gas: Sod's shock tube against the exact Riemann solution", include_str!("../../scenes/sod-1d.toml")),
     (
         "sedov-2d",
@@ -209,7 +254,8 @@ pub fn load_text(name_or_path: &str) -> Result<(String, String), SceneError> {
             source_name: name_or_path.to_string(),
             message: format!("cannot read: {e}"),
         })?;
-        return Ok((text, name_or_path.to_string()));
+        let directory = path.parent().unwrap_or(std::path::Path::new(""));
+        return Ok((mesh::absolute_files(&text, directory), name_or_path.to_string()));
     }
     Err(SceneError::Unknown(name_or_path.to_string()))
 }
@@ -518,10 +564,18 @@ impl Scene {
         }
         for (i, f) in self.fluid.iter().enumerate() {
             let key = |k: &str| format!("fluid[{i}].{k}");
-            vector(&key("min"), &f.min, d)?;
-            vector(&key("max"), &f.max, d)?;
-            boxed(&key("max"), &f.min, &f.max)?;
-            inside(&key("max"), &f.min, &f.max, &self.domain)?;
+            if f.has_box() || f.mesh.is_none() {
+                box_in_domain(&key(""), &f.min, &f.max, &self.domain)?;
+            }
+            if let Some(m) = &f.mesh {
+                m.validate(&key("mesh"), d)?;
+            }
+            if let Some(plane) = &f.below {
+                plane.validate(&key("below"), d)?;
+            }
+            if f.mesh.is_some() && matches!(f.velocity, Some(InitialVelocity::TaylorGreen { .. })) {
+                return fail(&key("velocity.type"), "taylor-green needs a box block (min, max), not a mesh".into());
+            }
             if f.hydrostatic && self.gravity.as_ref().is_none_or(|g| g.iter().all(|&x| x == 0.0)) {
                 return fail(&key("hydrostatic"), "needs a non-zero `gravity`".into());
             }
@@ -550,10 +604,18 @@ impl Scene {
         }
         for (i, w) in self.wall.iter().enumerate() {
             let key = |k: &str| format!("wall[{i}].{k}");
-            vector(&key("min"), &w.min, d)?;
-            vector(&key("max"), &w.max, d)?;
-            boxed(&key("max"), &w.min, &w.max)?;
-            inside(&key("max"), &w.min, &w.max, &self.domain)?;
+            match (&w.mesh, !w.min.is_empty() || !w.max.is_empty()) {
+                (Some(_), true) => return fail(&key("mesh"), "give a box (min, max) or a mesh, not both".into()),
+                (Some(m), false) => m.validate(&key("mesh"), d)?,
+                (None, _) => box_in_domain(&key(""), &w.min, &w.max, &self.domain)?,
+            }
+            if let Some(motion) = &w.motion {
+                motion.validate(&key("motion"), d)?;
+            }
+            if let Some(name) = &w.name {
+                let earlier = self.wall[..i].iter().filter_map(|o| o.name.as_deref());
+                label(&key("name"), name, earlier, "wall")?;
+            }
         }
         for (i, c) in self.container.iter().enumerate() {
             let key = |k: &str| format!("container[{i}].{k}");
@@ -573,6 +635,29 @@ impl Scene {
                 }
             }
         }
+        for (i, z) in self.damping.iter().enumerate() {
+            let key = |k: &str| format!("damping[{i}].{k}");
+            vector(&key("start"), &z.start, d)?;
+            vector(&key("end"), &z.end, d)?;
+            if z.start == z.end {
+                return fail(&key("end"), "must differ from `start`: the zone's length is |end − start|".into());
+            }
+            non_negative(&key("rate"), z.rate)?;
+        }
+        for (i, probe) in self.probe.iter().enumerate() {
+            let key = |k: &str| format!("probe[{i}].{k}");
+            label(&key("name"), &probe.name, self.probe[..i].iter().map(|o| o.name.as_str()), "probe")?;
+            vector(&key("at"), &probe.at, d)?;
+        }
+        if let Some(t) = self.output.probe_interval {
+            positive("output.probe_interval", t)?;
+            if t < self.end_time / MAX_FRAMES {
+                return fail(
+                    "output.probe_interval",
+                    format!("{} s would sample more than 10⁶ times before end_time; raise it", num(t)),
+                );
+            }
+        }
         // Every container's walls, with their thickness, inside the domain.
         let walls = self.wall_regions();
         for w in walls.iter().filter(|w| w.face.is_some()) {
@@ -589,8 +674,9 @@ impl Scene {
                 );
             }
         }
-        // Fluid must not overlap a wall.
-        for (i, f) in self.fluid.iter().enumerate() {
+        // Fluid boxes must not overlap a wall box (fluid in or near a mesh
+        // wall is left out when the scene is built).
+        for (i, f) in self.fluid.iter().enumerate().filter(|(_, f)| f.has_box()) {
             for w in &walls {
                 let (name, lo, hi) = (&w.name, &w.min, &w.max);
                 let overlap = (0..d).all(|k| f.min[k] < hi[k] - 1e-12 && lo[k] < f.max[k] - 1e-12);
@@ -696,21 +782,40 @@ impl Scene {
                 "needs 2 or 3 dimensions and a laminar viscosity (morris-1997 or muller-2003)".into(),
             );
         }
+        if self.analysis.wave_maker {
+            let piston = self.wall.iter().any(|w| matches!(w.motion, Some(MotionConfig::Piston { .. })));
+            let gauge = self.probe.iter().any(|p| p.kind == ProbeKind::Elevation);
+            let gravity = self.gravity.as_ref().is_some_and(|g| g.iter().any(|&x| x != 0.0));
+            if !(piston && gauge && gravity && self.fluid.iter().any(|f| f.has_box())) {
+                return fail(
+                    "analysis.wave_maker",
+                    "needs gravity, a wall with a piston motion, an elevation probe and a fluid box (the still water)"
+                        .into(),
+                );
+            }
+        }
         if self.analysis.hydrostatic && self.gravity.as_ref().is_none_or(|g| g.iter().all(|&x| x == 0.0)) {
             return fail("analysis.hydrostatic", "needs a non-zero `gravity`".into());
         }
         Ok(())
     }
 
-    /// Every region of wall particles: the `[[wall]]` boxes and the slabs of
-    /// each container, each container slab with the face it lines.
+    /// Every box of wall particles: the `[[wall]]` boxes (not the meshes) and
+    /// the slabs of each container, each container slab with the face it lines.
     pub fn wall_regions(&self) -> Vec<WallRegion> {
         let d = self.dimension;
         let mut regions: Vec<WallRegion> = self
             .wall
             .iter()
             .enumerate()
-            .map(|(i, w)| WallRegion { name: format!("wall[{i}]"), min: w.min.clone(), max: w.max.clone(), face: None })
+            .filter(|(_, w)| w.mesh.is_none())
+            .map(|(i, w)| WallRegion {
+                name: format!("wall[{i}]"),
+                min: w.min.clone(),
+                max: w.max.clone(),
+                face: None,
+                wall: Some(i),
+            })
             .collect();
         for (i, c) in self.container.iter().enumerate() {
             let layers = (self.support_radius() / self.particles.spacing - 1e-9).ceil();
@@ -738,7 +843,13 @@ impl Scene {
                         lo[j] = lo[j].max(c.inner_min[j]);
                         hi[j] = hi[j].min(c.inner_max[j]);
                     }
-                    regions.push(WallRegion { name: format!("container[{i}]"), min: lo, max: hi, face: Some(face) });
+                    regions.push(WallRegion {
+                        name: format!("container[{i}]"),
+                        min: lo,
+                        max: hi,
+                        face: Some(face),
+                        wall: None,
+                    });
                 }
             }
         }
@@ -758,6 +869,8 @@ pub struct WallRegion {
     /// The face the region lines (container walls); `None` for a `[[wall]]`
     /// box, whose particles take the box's nearest face.
     pub face: Option<Face>,
+    /// The index of its `[[wall]]` (`None` for a container's slab).
+    pub wall: Option<usize>,
 }
 
 /// A wall face: the plane `x[axis] = at`, the fluid on the side of `sign · e_axis`.
@@ -838,6 +951,33 @@ impl ViscosityConfig {
             }
         }
     }
+}
+
+/// A box `[min, max]` of the key prefix `key` (`fluid[0].`) inside the domain.
+fn box_in_domain(key: &str, min: &[f64], max: &[f64], domain: &DomainConfig) -> Result<(), (String, String)> {
+    let d = domain.min.len();
+    vector(&format!("{key}min"), min, d)?;
+    vector(&format!("{key}max"), max, d)?;
+    boxed(&format!("{key}max"), min, max)?;
+    inside(&format!("{key}max"), min, max, domain)
+}
+
+/// A name for outputs: letters, digits, `-` and `_`, unlike the `earlier`
+/// names of the same kind of `what`.
+fn label<'a>(
+    key: &str,
+    name: &str,
+    mut earlier: impl Iterator<Item = &'a str>,
+    what: &str,
+) -> Result<(), (String, String)> {
+    let valid = !name.is_empty() && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_');
+    if !valid {
+        return Err((key.into(), format!("`{name}`: use letters, digits, `-` and `_` only")));
+    }
+    if earlier.any(|o| o == name) {
+        return Err((key.into(), format!("`{name}` names an earlier {what} too; names must differ")));
+    }
+    Ok(())
 }
 
 fn one_line(s: &str) -> String {

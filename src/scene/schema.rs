@@ -31,6 +31,12 @@ pub struct Scene {
     /// Walls around a box.
     #[serde(default)]
     pub container: Vec<Container>,
+    /// Damping zones (sponge layers).
+    #[serde(default)]
+    pub damping: Vec<DampingConfig>,
+    /// Probes: points and elevation gauges.
+    #[serde(default)]
+    pub probe: Vec<ProbeConfig>,
     /// Wall conditions.
     #[serde(default)]
     pub boundary: BoundaryConfig,
@@ -112,19 +118,140 @@ pub struct DomainConfig {
     pub periodic: Option<Vec<bool>>,
 }
 
-/// `[[fluid]]`.
+/// `[[fluid]]`: a box (`min`, `max`), the inside of a closed mesh (`mesh`),
+/// or the part of a mesh's inside within a box; optionally cut by a plane.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FluidBlock {
-    /// Lower corner (m).
+    /// Lower corner (m); empty if not given.
+    #[serde(default)]
     pub min: Vec<f64>,
-    /// Upper corner (m).
+    /// Upper corner (m); empty if not given.
+    #[serde(default)]
     pub max: Vec<f64>,
+    /// A closed surface whose inside the fluid fills.
+    pub mesh: Option<MeshConfig>,
+    /// Only the fluid below this plane (on the side its normal points away from).
+    pub below: Option<PlaneConfig>,
     /// Start at the hydrostatic pressure below the block's top.
     #[serde(default)]
     pub hydrostatic: bool,
     /// The initial velocity.
     pub velocity: Option<InitialVelocity>,
+}
+
+impl FluidBlock {
+    /// Whether the block is given by its corners.
+    pub fn has_box(&self) -> bool {
+        !self.min.is_empty() || !self.max.is_empty()
+    }
+}
+
+/// A closed boundary: a triangle mesh file (3D) or a polygon's corners (2D),
+/// placed by `scale`, then `rotate`, then `translate`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshConfig {
+    /// An `.obj` or `.stl` file, relative to the scene file (3D).
+    pub file: Option<String>,
+    /// The corners of a closed polygon, in order (2D).
+    pub points: Option<Vec<Vec<f64>>>,
+    /// A factor, the same on every axis or one per axis.
+    pub scale: Option<Scale>,
+    /// A rotation about an axis through the origin.
+    pub rotate: Option<RotateConfig>,
+    /// A translation (m).
+    pub translate: Option<Vec<f64>>,
+}
+
+/// A scale factor: one number, or one per axis.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Scale {
+    /// The same on every axis.
+    Uniform(f64),
+    /// One per axis.
+    PerAxis(Vec<f64>),
+}
+
+/// `rotate = { axis = [x, y, z], degrees = θ }` (2D: about z, no axis).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RotateConfig {
+    /// The axis (3D).
+    pub axis: Option<Vec<f64>>,
+    /// The angle, counter-clockwise about the axis (degrees).
+    pub degrees: f64,
+}
+
+/// A plane through `point` with normal `normal`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlaneConfig {
+    /// A point of the plane (m).
+    pub point: Vec<f64>,
+    /// The normal (any length > 0).
+    pub normal: Vec<f64>,
+}
+
+/// Which side of a wall's mesh is solid.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SolidSide {
+    /// The mesh encloses the solid (an obstacle): the fluid is outside.
+    #[default]
+    Inside,
+    /// The mesh encloses the fluid (a tank): the solid is outside.
+    Outside,
+}
+
+/// A wall's prescribed motion (`[wall.motion]`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum MotionConfig {
+    /// `d(t) = u t`.
+    Translation {
+        /// The velocity `u` (m/s).
+        velocity: Vec<f64>,
+    },
+    /// `d(t) = ½ S sin(2πt/T) ê`.
+    Piston {
+        /// The direction `ê` (any length > 0).
+        direction: Vec<f64>,
+        /// The full excursion `S` (m).
+        stroke: f64,
+        /// The period `T` (s).
+        period: f64,
+    },
+    /// `θ(t) = θ₀ sin(2πt/T)` about a hinge.
+    Flap {
+        /// A point of the hinge (m).
+        hinge: Vec<f64>,
+        /// The hinge's axis (3D; z in 2D).
+        axis: Option<Vec<f64>>,
+        /// `θ₀` (degrees).
+        amplitude: f64,
+        /// The period `T` (s).
+        period: f64,
+    },
+    /// `θ(t) = ω t` about an axis.
+    Rotation {
+        /// A point of the axis (m).
+        centre: Vec<f64>,
+        /// The axis (3D; z in 2D).
+        axis: Option<Vec<f64>>,
+        /// `ω` (rad/s).
+        omega: f64,
+    },
+    /// A table of displacements and angles.
+    Series {
+        /// A CSV file `t, x, y[, z], angle` (degrees), relative to the scene file.
+        file: String,
+        /// The point the angles turn about at `t = 0` (m; default the origin).
+        pivot: Option<Vec<f64>>,
+        /// The rotation axis (3D; z in 2D).
+        axis: Option<Vec<f64>>,
+    },
 }
 
 /// `[fluid.velocity]`.
@@ -143,14 +270,66 @@ pub enum InitialVelocity {
     },
 }
 
-/// `[[wall]]`.
+/// `[[wall]]`: a solid box (`min`, `max`) or the solid side of a closed
+/// mesh, filled with wall particles; still, or moved by a prescribed motion.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WallBox {
-    /// Lower corner (m).
+    /// A label for outputs (default `wall[i]`).
+    pub name: Option<String>,
+    /// Lower corner (m); empty if not given.
+    #[serde(default)]
     pub min: Vec<f64>,
-    /// Upper corner (m).
+    /// Upper corner (m); empty if not given.
+    #[serde(default)]
     pub max: Vec<f64>,
+    /// A closed surface, the wall's boundary.
+    pub mesh: Option<MeshConfig>,
+    /// Which side of the mesh is solid.
+    #[serde(default)]
+    pub solid: SolidSide,
+    /// A prescribed motion (default: still).
+    pub motion: Option<MotionConfig>,
+}
+
+/// `[[damping]]`: a sponge layer from `start` to full strength at `end`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DampingConfig {
+    /// Where the zone begins (m).
+    pub start: Vec<f64>,
+    /// Where it reaches full strength (m); the zone lies beyond `start` towards it.
+    pub end: Vec<f64>,
+    /// The damping rate at full strength (1/s).
+    #[serde(default = "default_damping_rate")]
+    pub rate: f64,
+}
+
+fn default_damping_rate() -> f64 {
+    10.0
+}
+
+/// `[[probe]]`: a point or an elevation gauge.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProbeConfig {
+    /// Its name, the prefix of its columns in `probes.csv`.
+    pub name: String,
+    /// What it measures.
+    #[serde(rename = "type")]
+    pub kind: ProbeKind,
+    /// Where (m): the point, or a point of the gauge's vertical line.
+    pub at: Vec<f64>,
+}
+
+/// What a probe measures.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ProbeKind {
+    /// Pressure and velocity at a point (`NAME_p`, `NAME_vx`, …).
+    Point,
+    /// The free-surface elevation on a vertical line (`NAME_elevation`).
+    Elevation,
 }
 
 /// `[[container]]`.
@@ -426,6 +605,8 @@ pub struct OutputConfig {
     /// Steps between checkpoints (0: only at the end and on Ctrl-C).
     #[serde(default = "default_checkpoint_every")]
     pub checkpoint_every: u64,
+    /// Simulated time between probe samples (s; default `interval`).
+    pub probe_interval: Option<f64>,
     /// Stop when max |ρ/ρ₀ − 1| exceeds this.
     #[serde(default = "default_max_density_error")]
     pub max_density_error: f64,
@@ -459,6 +640,7 @@ impl Default for OutputConfig {
             csv: false,
             text: false,
             checkpoint_every: default_checkpoint_every(),
+            probe_interval: None,
             max_density_error: default_max_density_error(),
             reorder_every: default_reorder_every(),
         }
@@ -481,6 +663,10 @@ pub struct AnalysisConfig {
     /// Fit the viscosity of the final Poiseuille profile.
     #[serde(default)]
     pub poiseuille: bool,
+    /// Compare the waves at the first elevation probe over the run's second
+    /// half with the piston wave maker of theory (the first piston wall).
+    #[serde(default)]
+    pub wave_maker: bool,
 }
 
 /// The pressure solvers.

@@ -1,8 +1,11 @@
 //! Building a simulation from a validated scene: the model's numbers, the
 //! fluid blocks and walls on the lattice, the initial state.
 
-use super::{Model, Simulation, SolveSettings, Timings};
+use super::{Model, Simulation, SolveSettings, Timings, damping};
+use crate::bodies::Kinematic;
 use crate::domain::{Domain, DomainError};
+use crate::geometry::fill::{Lattice, Solid, clear_of, volume_points, wall_layers};
+use crate::geometry::{Mesh, MeshError};
 use crate::integrate::TimeStep;
 use crate::kernels::{Kernel, lattice_gradient_moment, lattice_sum};
 use crate::limits::{TooLarge, check_memory};
@@ -11,7 +14,7 @@ use crate::neighbours::{Method, NeighbourLists, NeighbourSearch, SearchError};
 use crate::particles::{Particle, Particles};
 use crate::physics::eos::{EquationOfState, sound_speed_for};
 use crate::physics::viscosity::Viscosity;
-use crate::scene::{EquationOfStateConfig, InitialVelocity, Scene, ViscosityConfig};
+use crate::scene::{EquationOfStateConfig, FluidBlock, InitialVelocity, Scene, SolidSide, ViscosityConfig};
 use crate::setup::{fill_box, lattice_count};
 use std::f64::consts::PI;
 use thiserror::Error;
@@ -56,10 +59,27 @@ pub enum BuildError {
     /// A checkpoint whose contents do not fit its scene.
     #[error("the checkpoint does not fit its scene: {0}")]
     Checkpoint(String),
+    /// A mesh of the scene cannot be used.
+    #[error("`{key}`: {error}")]
+    Mesh {
+        /// The scene key that names it.
+        key: String,
+        /// Why.
+        error: MeshError,
+    },
+    /// A wall's motion cannot be used.
+    #[error("`{key}`: {why}")]
+    Motion {
+        /// The scene key.
+        key: String,
+        /// Why.
+        why: String,
+    },
 }
 
+/// The vector of a validated key (zero where a key is not given).
 fn vector<const D: usize>(v: &[f64]) -> Vector<D> {
-    Vector::from_fn(|k| v[k])
+    Vector::from_fn(|k| v.get(k).copied().unwrap_or(0.0))
 }
 
 impl<const D: usize> Model<D> {
@@ -149,6 +169,9 @@ impl<const D: usize> Model<D> {
                     0.0
                 },
             },
+            damping: (scene.damping.iter())
+                .map(|z| damping::Damping::new(vector(&z.start), vector(&z.end), z.rate))
+                .collect(),
         }
     }
 }
@@ -174,14 +197,19 @@ pub fn lattice_neighbours(dimension: usize, ratio: f64) -> f64 {
     }
 }
 
-/// The number of particles (fluid and walls) of a validated scene in `D`
-/// dimensions, counted with checked arithmetic without placing any: `None`
-/// if it overflows 64 bits.
+/// The number of particles (fluid and walls) of the boxes of a validated
+/// scene in `D` dimensions (not its meshes), counted with checked arithmetic
+/// without placing any: `None` if it overflows 64 bits.
 pub fn count_particles<const D: usize>(scene: &Scene) -> Option<u64> {
     let dx = scene.particles.spacing;
     let vector = |v: &[f64]| Vector::<D>::from_fn(|k| v.get(k).copied().unwrap_or(0.0));
     let walls = scene.wall_regions();
-    let boxes = scene.fluid.iter().map(|f| (&f.min, &f.max)).chain(walls.iter().map(|w| (&w.min, &w.max)));
+    let boxes = scene
+        .fluid
+        .iter()
+        .filter(|f| f.mesh.is_none())
+        .map(|f| (&f.min, &f.max))
+        .chain(walls.iter().map(|w| (&w.min, &w.max)));
     let mut count: u64 = 0;
     for (lo, hi) in boxes {
         count = count.checked_add(lattice_count(vector(lo), vector(hi), dx)?)?;
@@ -189,11 +217,19 @@ pub fn count_particles<const D: usize>(scene: &Scene) -> Option<u64> {
     Some(count)
 }
 
-/// Counts the scene's particles with checked arithmetic and refuses a scene
-/// that needs more memory than the machine has, before anything is allocated.
-fn check_size<const D: usize>(scene: &Scene) -> Result<(), BuildError> {
+/// Counts the scene's particles with checked arithmetic (a mesh's as the
+/// lattice points of its bounds, widened by the wall layers) and refuses a
+/// scene that needs more memory than the machine has, before anything is
+/// allocated.
+fn check_size<const D: usize>(scene: &Scene, meshes: &SceneMeshes<D>) -> Result<(), BuildError> {
     let dx = scene.particles.spacing;
-    let count = count_particles::<D>(scene);
+    let margin = Vector::<D>::splat(wall_depth(scene) + dx);
+    let count = count_particles::<D>(scene).and_then(|boxes| {
+        meshes.fluid.iter().chain(&meshes.wall).flatten().try_fold(boxes, |n, m| {
+            let (lo, hi) = m.bounds();
+            n.checked_add(lattice_count(lo - margin, hi + margin, dx)?)
+        })
+    });
     let bytes_each = bytes_per_particle(D, lattice_neighbours(D, scene.particles.support_ratio));
     let (what, bytes) = match count {
         Some(n) => (format!("{n} particles"), (n as f64 * bytes_each).min(u64::MAX as f64) as u64),
@@ -224,21 +260,38 @@ impl<const D: usize> Simulation<D> {
         };
         let domain = Domain::new(vector(&scene.domain.min), vector(&scene.domain.max), periodic)?;
         let dx = model.spacing;
-        check_size::<D>(scene)?;
+        let meshes = SceneMeshes::<D>::read(scene)?;
+        check_size::<D>(scene, &meshes)?;
         let volume = model.particle_volume();
         let wall_mass = model.rest_density * volume;
         let mut particles = Particles::new();
         let mut wall = Vec::new();
         let g = model.gravity;
         let g_norm = g.norm();
-        for block in &scene.fluid {
+        // Meshes are filled on the domain's lattice.
+        let lattice = Lattice { origin: domain.min() + Vector::splat(0.5 * dx), spacing: dx };
+        let mut cleared = 0;
+        for (b, block) in scene.fluid.iter().enumerate() {
+            let (points, left_out) = fluid_points(scene, block, meshes.fluid[b].as_ref(), &meshes, &lattice);
+            cleared += left_out;
+            if points.is_empty() {
+                return Err(BuildError::Placement(format!(
+                    "fluid[{b}] places no particles: its volume holds no lattice point at spacing {} m clear of the walls",
+                    crate::io::format_f64(dx)
+                )));
+            }
             let (lo, hi) = (vector::<D>(&block.min), vector::<D>(&block.max));
-            // The top of the block along −g: the highest corner.
+            // The top of the block along −g: the highest corner of a box, else half
+            // a spacing above the highest particle.
             let up = if g_norm > 0.0 { -g / g_norm } else { Vector::zeros() };
-            let top = (0..1usize << D)
-                .map(|corner| up.dot(Vector::from_fn(|k| if corner >> k & 1 == 1 { hi[k] } else { lo[k] })))
-                .fold(f64::NEG_INFINITY, f64::max);
-            for x in fill_box(lo, hi, dx) {
+            let top = if block.mesh.is_none() && block.below.is_none() {
+                (0..1usize << D)
+                    .map(|corner| up.dot(Vector::from_fn(|k| if corner >> k & 1 == 1 { hi[k] } else { lo[k] })))
+                    .fold(f64::NEG_INFINITY, f64::max)
+            } else {
+                points.iter().map(|x| up.dot(*x)).fold(f64::NEG_INFINITY, f64::max) + 0.5 * dx
+            };
+            for x in points {
                 let x = domain.wrap(x);
                 let velocity = match &block.velocity {
                     Some(InitialVelocity::Uniform { value }) => vector(value),
@@ -282,15 +335,19 @@ impl<const D: usize> Simulation<D> {
         }
         let mut wall_normal = vec![Vector::zeros(); particles.len()];
         let mut wall_depth = vec![0.0; particles.len()];
-        for w in scene.wall_regions() {
-            for x in fill_box(vector::<D>(&w.min), vector::<D>(&w.max), dx) {
-                let (normal, depth) = match w.face_at(&x.0, &scene.domain) {
-                    Some(f) => (
-                        Vector::from_fn(|k| if k == f.axis { f.sign } else { 0.0 }),
-                        (f.sign * (f.at - x[f.axis])).max(0.0),
-                    ),
-                    None => (Vector::zeros(), 0.0),
-                };
+        let mut bodies = Vec::new();
+        for piece in wall_pieces(scene, &meshes, &lattice) {
+            let first_id = particles.len() as u64;
+            if let Some(i) = piece.wall {
+                let w = &scene.wall[i];
+                if let Some(motion) = &w.motion {
+                    let key = format!("wall[{i}].motion");
+                    let motion = motion.load::<D>().map_err(|why| BuildError::Motion { key, why })?;
+                    let name = w.name.clone().unwrap_or_else(|| format!("wall-{i}"));
+                    bodies.push(Kinematic::new(name, motion, first_id, piece.position.clone(), piece.normal.clone()));
+                }
+            }
+            for ((x, normal), depth) in piece.position.into_iter().zip(piece.normal).zip(piece.depth) {
                 wall_normal.push(normal);
                 wall_depth.push(depth);
                 let id = particles.len() as u64;
@@ -339,6 +396,8 @@ impl<const D: usize> Simulation<D> {
             step: 0,
             dt: 0.0,
             removed: Vec::new(),
+            bodies,
+            cleared,
             rates_current: false,
             reference_loops: false,
             timings: Timings::default(),
@@ -355,9 +414,138 @@ impl<const D: usize> Simulation<D> {
         if sim.model.remesh_every > 0 {
             sim.lattice = sim.particles.position.clone();
         }
+        // Moving walls start with their velocities at t = 0.
+        sim.place_bodies(0.0).map_err(|e| BuildError::Placement(e.to_string()))?;
         // Start in the search's order.
         sim.update_search()?;
         sim.reorder();
         Ok(sim)
     }
+}
+
+/// The depth of wall layers: whole spacings covering the support radius.
+fn wall_depth(scene: &Scene) -> f64 {
+    let dx = scene.particles.spacing;
+    (scene.support_radius() / dx - 1e-9).ceil() * dx
+}
+
+/// The scene's meshes, read and placed: one per fluid block and per wall
+/// that gives one.
+struct SceneMeshes<const D: usize> {
+    fluid: Vec<Option<Mesh<D>>>,
+    wall: Vec<Option<Mesh<D>>>,
+}
+
+impl<const D: usize> SceneMeshes<D> {
+    fn read(scene: &Scene) -> Result<Self, BuildError> {
+        let load = |key: String, mesh: Option<&crate::scene::MeshConfig>| {
+            mesh.map(|m| m.load::<D>(&key).map_err(|error| BuildError::Mesh { key, error })).transpose()
+        };
+        Ok(Self {
+            fluid: (scene.fluid.iter().enumerate())
+                .map(|(i, f)| load(format!("fluid[{i}].mesh"), f.mesh.as_ref()))
+                .collect::<Result<_, _>>()?,
+            wall: (scene.wall.iter().enumerate())
+                .map(|(i, w)| load(format!("wall[{i}].mesh"), w.mesh.as_ref()))
+                .collect::<Result<_, _>>()?,
+        })
+    }
+
+    /// The mesh walls with their solid sides.
+    fn walls<'a>(&'a self, scene: &'a Scene) -> impl Iterator<Item = (&'a Mesh<D>, Solid)> + 'a {
+        self.wall.iter().zip(&scene.wall).filter_map(|(m, w)| m.as_ref().map(|m| (m, solid(w.solid))))
+    }
+}
+
+fn solid(side: SolidSide) -> Solid {
+    match side {
+        SolidSide::Inside => Solid::Inside,
+        SolidSide::Outside => Solid::Outside,
+    }
+}
+
+/// The lattice points of a fluid block (its box, or its mesh's inside cut by
+/// its box if it has one; below its plane if it has one) and how many of
+/// those were left out for lying in a mesh wall's solid or within half a
+/// spacing of its surface.
+fn fluid_points<const D: usize>(
+    scene: &Scene,
+    block: &FluidBlock,
+    mesh: Option<&Mesh<D>>,
+    meshes: &SceneMeshes<D>,
+    lattice: &Lattice<D>,
+) -> (Vec<Vector<D>>, usize) {
+    let dx = lattice.spacing;
+    let (lo, hi) = (vector::<D>(&block.min), vector::<D>(&block.max));
+    let mut points = match mesh {
+        None => fill_box(lo, hi, dx),
+        Some(mesh) => {
+            let mut points = volume_points(mesh, lattice);
+            if block.has_box() {
+                points.retain(|x| (0..D).all(|k| lo[k] <= x[k] && x[k] <= hi[k]));
+            }
+            points
+        }
+    };
+    if let Some(plane) = &block.below {
+        points.retain(|x| plane.below(*x));
+    }
+    let before = points.len();
+    for (wall, side) in meshes.walls(scene) {
+        // Closer than half a spacing (a point just half a spacing off is kept).
+        let clear = clear_of(wall, &points, 0.5 * dx * (1.0 - 1e-9));
+        let inside = wall.contains_all(&points);
+        let keep: Vec<bool> = (0..points.len()).map(|k| clear[k] && inside[k] == (side == Solid::Outside)).collect();
+        let mut flags = keep.into_iter();
+        points.retain(|_| flags.next().unwrap_or(false));
+    }
+    let left_out = before - points.len();
+    (points, left_out)
+}
+
+/// The particles of one wall: their places, normals and depths, and the
+/// `[[wall]]` they belong to (`None` for a container's).
+struct WallPiece<const D: usize> {
+    wall: Option<usize>,
+    position: Vec<Vector<D>>,
+    normal: Vec<Vector<D>>,
+    depth: Vec<f64>,
+}
+
+/// Every wall's particles, in the scene's order: the `[[wall]]` boxes and
+/// meshes, then the containers' slabs.
+fn wall_pieces<const D: usize>(scene: &Scene, meshes: &SceneMeshes<D>, lattice: &Lattice<D>) -> Vec<WallPiece<D>> {
+    let dx = lattice.spacing;
+    let regions = scene.wall_regions();
+    let from_box = |w: &crate::scene::WallRegion| {
+        let position = fill_box(vector::<D>(&w.min), vector::<D>(&w.max), dx);
+        let (normal, depth) = position
+            .iter()
+            .map(|x| match w.face_at(&x.0, &scene.domain) {
+                Some(f) => (
+                    Vector::from_fn(|k| if k == f.axis { f.sign } else { 0.0 }),
+                    (f.sign * (f.at - x[f.axis])).max(0.0),
+                ),
+                None => (Vector::zeros(), 0.0),
+            })
+            .unzip();
+        WallPiece { wall: w.wall, position, normal, depth }
+    };
+    let mut pieces = Vec::new();
+    for (i, w) in scene.wall.iter().enumerate() {
+        match &meshes.wall[i] {
+            Some(mesh) => {
+                let layers = wall_layers(mesh, lattice, wall_depth(scene), solid(w.solid));
+                pieces.push(WallPiece {
+                    wall: Some(i),
+                    position: layers.position,
+                    normal: layers.normal,
+                    depth: layers.depth,
+                });
+            }
+            None => pieces.extend(regions.iter().filter(|r| r.wall == Some(i)).map(from_box)),
+        }
+    }
+    pieces.extend(regions.iter().filter(|r| r.wall.is_none()).map(from_box));
+    pieces
 }

@@ -32,9 +32,9 @@ pub(crate) enum LaneViscosity {
 pub(crate) struct LaneInputs<'a, const D: usize> {
     /// Positions.
     pub position: &'a [Vector<D>],
-    /// Velocity in the continuity equation (zero for walls).
+    /// Velocity in the continuity equation (the wall's own for walls).
     pub velocity: &'a [Vector<D>],
-    /// Velocity in viscous terms (the wall condition's for walls).
+    /// Velocity in viscous terms (the wall's own for walls).
     pub viscous_velocity: &'a [Vector<D>],
     /// 1 where viscous terms apply (0 for free-slip walls).
     pub viscous_weight: &'a [f64],
@@ -178,10 +178,10 @@ pub(crate) fn acceleration<K: Kernel, const D: usize>(
         gather_vector(inputs.viscous_velocity, group, &mut v);
         // Tail lanes: mass 0, density 1 (no division by zero), contribute nothing.
         rho[group.len()..].fill(1.0);
-        // The viscous relative velocity β v_i − v_j: β = 1 between fluid particles
+        // The viscous relative velocity β (v_i − v_j): β = 1 between fluid particles
         // (zero depth) and at free-slip walls (which have no viscous weight), and
-        // for a static no-slip wall the continuation of Morris et al. (1997),
-        // β = 1 + d_w/d_f (the wall's own v_j is zero).
+        // for a no-slip wall moving at v_j the continuation of Morris et al. (1997),
+        // β = 1 + d_w/d_f.
         let mut beta = [1.0; LANES];
         if model.no_slip {
             gather_vector(inputs.wall_normal, group, &mut normal);
@@ -202,7 +202,7 @@ pub(crate) fn acceleration<K: Kernel, const D: usize>(
         let mut vr = [0.0; LANES];
         for k in 0..D {
             for l in 0..LANES {
-                vr[l] += (beta[l] * v_i[k] - v[k][l]) * d[k][l];
+                vr[l] += beta[l] * (v_i[k] - v[k][l]) * d[k][l];
             }
         }
         let mut along = [0.0; LANES];
@@ -235,7 +235,7 @@ pub(crate) fn acceleration<K: Kernel, const D: usize>(
         }
         for k in 0..D {
             for l in 0..LANES {
-                acc[k][l] += d[k][l] * radial[l] + (beta[l] * v_i[k] - v[k][l]) * along[l];
+                acc[k][l] += d[k][l] * radial[l] + beta[l] * (v_i[k] - v[k][l]) * along[l];
             }
         }
     }

@@ -19,9 +19,11 @@
 //! the run that never stopped.
 
 mod build;
+pub mod damping;
 mod distributed;
 pub mod incompressible;
 mod lanes;
+pub mod probes;
 mod rates;
 mod remesh;
 mod state;
@@ -107,6 +109,20 @@ pub enum SimulationError {
         /// The largest acceleration.
         acceleration: f64,
     },
+    /// A moving wall's motion takes it out of the domain.
+    #[error(
+        "t = {time:.6e} s: the motion of wall `{body}` takes its particle {id} to x = {position:?}, outside the domain; enlarge `domain` or change the motion"
+    )]
+    BodyLeftDomain {
+        /// The time.
+        time: f64,
+        /// The body's name.
+        body: String,
+        /// The particle's id.
+        id: u64,
+        /// Where the motion puts it.
+        position: Vec<f64>,
+    },
     /// The neighbour search refused the state.
     #[error(transparent)]
     Search(#[from] SearchError),
@@ -173,6 +189,8 @@ pub struct Model<const D: usize> {
     pub solver: SolverMethod,
     /// The iterations of the incompressible solvers.
     pub solve: SolveSettings,
+    /// Damping zones.
+    pub damping: Vec<damping::Damping<D>>,
 }
 
 /// Wall-clock seconds spent in each part of the steps so far.
@@ -261,6 +279,11 @@ pub struct Simulation<const D: usize> {
     pub dt: f64,
     /// Fluid particles removed for leaving the domain, with their ids.
     pub removed: Vec<u64>,
+    /// The walls that move by a prescribed motion.
+    pub bodies: Vec<crate::bodies::Kinematic<D>>,
+    /// Fluid lattice points the set-up left out for lying in a mesh wall's
+    /// solid or within half a spacing of its surface.
+    pub cleared: usize,
     /// Whether `acceleration` etc. hold the rates of the current state.
     pub(crate) rates_current: bool,
     /// Whether the reference pair loops are used instead of the fast lane
@@ -351,12 +374,14 @@ impl<const D: usize> Simulation<D> {
         self.advance_density_with(dt, ranks);
         let start = Instant::now();
         let report = self.drift(dt);
+        ranks.agree(self.place_bodies(self.time + dt))?;
         self.timings.integrate += start.elapsed().as_secs_f64();
         self.compute_rates_with(ranks)?;
         let start = Instant::now();
         if second > 0.0 {
             self.kick(second * dt);
         }
+        self.damp(dt);
         self.time += dt;
         self.step += 1;
         self.dt = dt;
@@ -432,10 +457,15 @@ impl<const D: usize> Simulation<D> {
         // result does not depend on the threads.
         type Max = ((f64, usize), (f64, usize));
         let pick = |a: (f64, usize), b: (f64, usize)| if b.0 > a.0 || (b.0 == a.0 && b.1 < a.1) { b } else { a };
+        // Moving walls count for the speed (still walls are at rest).
+        let moving = !self.bodies.is_empty();
         let ((v2, fastest), (a2, hardest)) = (0..self.particles.len())
             .into_par_iter()
-            .filter(|&i| !wall[i])
-            .map(|i| ((self.particles.velocity[i].norm_squared(), i), (self.acceleration[i].norm_squared(), i)))
+            .filter(|&i| !wall[i] || moving)
+            .map(|i| {
+                let a2 = if wall[i] { 0.0 } else { self.acceleration[i].norm_squared() };
+                ((self.particles.velocity[i].norm_squared(), i), (a2, i))
+            })
             .reduce(|| ((0.0, 0), (0.0, 0)), |a: Max, b: Max| (pick(a.0, b.0), pick(a.1, b.1)));
         let mut squares = [v2, a2];
         ranks.max(&mut squares);
@@ -451,6 +481,20 @@ impl<const D: usize> Simulation<D> {
         self.particles.velocity.par_iter_mut().zip(&self.acceleration).zip(&self.wall).for_each(|((v, a), w)| {
             if !*w {
                 *v += *a * dt;
+            }
+        });
+    }
+
+    /// The damping zones' relaxation of the fluid's velocities over `dt`.
+    fn damp(&mut self, dt: f64) {
+        let zones = &self.model.damping;
+        if zones.is_empty() {
+            return;
+        }
+        let p = &mut self.particles;
+        p.velocity.par_iter_mut().zip(&p.position).zip(&self.wall).for_each(|((v, x), w)| {
+            if !*w {
+                *v *= zones.iter().map(|z| z.factor(*x, dt)).product::<f64>();
             }
         });
     }
@@ -489,6 +533,36 @@ impl<const D: usize> Simulation<D> {
         self.select(&order);
         self.removed.extend(&ids);
         StepReport { removed: ids }
+    }
+
+    /// Moves every wall body to its pose at `t`: its particles' places,
+    /// velocities and normals. An error if one would leave the domain.
+    pub(crate) fn place_bodies(&mut self, t: f64) -> Result<(), SimulationError> {
+        if self.bodies.is_empty() {
+            return Ok(());
+        }
+        for body in &mut self.bodies {
+            body.move_to(t);
+        }
+        let (bodies, domain) = (&self.bodies, self.domain);
+        let p = &mut self.particles;
+        let outside = (p.position.par_iter_mut(), p.velocity.par_iter_mut(), self.wall_normal.par_iter_mut())
+            .into_par_iter()
+            .zip(&p.id)
+            .zip(&self.wall)
+            .filter(|(_, w)| **w)
+            .filter_map(|((x_v_n, &id), _)| {
+                let (x, v, n) = x_v_n;
+                let (body, k) = crate::bodies::owner_of(bodies, id)?;
+                let (place, velocity, normal) = body.particle(k);
+                (*x, *v, *n) = (domain.wrap(place), velocity, normal);
+                (!domain.contains(*x)).then(|| (id, body.name.clone(), x.0.to_vec()))
+            })
+            .min_by_key(|(id, _, _)| *id);
+        match outside {
+            Some((id, body, position)) => Err(SimulationError::BodyLeftDomain { time: t, body, id, position }),
+            None => Ok(()),
+        }
     }
 
     /// Keeps particles `order[0], order[1], …` in that order, in every array.

@@ -145,17 +145,15 @@ impl<const D: usize> Simulation<D> {
 
     /// Fills the scratch inputs of the fast loops from the current state.
     fn fill_scratch(&mut self) {
-        let n = self.particles.len();
         let (p, wall, no_slip) = (&self.particles, &self.wall, self.model.no_slip);
         let s = &mut self.scratch;
         s.pressure_over_density2.clear();
         s.pressure_over_density2.par_extend(p.pressure.par_iter().zip(&p.density).map(|(&pr, &rho)| pr / (rho * rho)));
+        // Walls carry their own velocity (zero for still walls).
         s.continuity_velocity.clear();
-        s.continuity_velocity
-            .par_extend((0..n).into_par_iter().map(|i| if wall[i] { Vector::zeros() } else { p.velocity[i] }));
+        s.continuity_velocity.par_extend(p.velocity.par_iter().copied());
         s.viscous_velocity.clear();
-        s.viscous_velocity
-            .par_extend((0..n).into_par_iter().map(|i| if wall[i] { Vector::zeros() } else { p.velocity[i] }));
+        s.viscous_velocity.par_extend(p.velocity.par_iter().copied());
         s.viscous_weight.clear();
         s.viscous_weight.par_extend(wall.par_iter().map(|&w| if w && !no_slip { 0.0 } else { 1.0 }));
         s.fluid.clear();
@@ -302,6 +300,7 @@ fn rates<K: Kernel, const D: usize>(sim: &mut Simulation<D>, kernel: K, ranks: &
     });
     let touched: Vec<u32> =
         (0..n as u32).into_par_iter().filter(|&i| seen[i as usize].load(Ordering::Relaxed)).collect();
+    let (bodies, id, position) = (&sim.bodies, &p.id, &p.position);
     let walls: Vec<(usize, f64)> = touched
         .par_iter()
         .map(|&i| {
@@ -313,7 +312,10 @@ fn rates<K: Kernel, const D: usize>(sim: &mut Simulation<D>, kernel: K, ranks: &
                 }
             });
             let rest = eos.pressure(model.rest_density);
-            let p_w = sums.finish(g).unwrap_or(rest);
+            // A moving wall's own acceleration enters as −a_w (Adami et al. 2012, eq. 27).
+            let a_w = crate::bodies::owner_of(bodies, id[i])
+                .map_or(Vector::zeros(), |(b, _)| b.pose.acceleration_at(position[i]));
+            let p_w = sums.finish(g - a_w).unwrap_or(rest);
             // A wall pushes, it does not pull: below the rest pressure the fluid
             // leaves the wall (see `adami2012::no_suction`).
             (i, adami2012::no_suction(p_w, rest))
@@ -404,7 +406,7 @@ fn rates<K: Kernel, const D: usize>(sim: &mut Simulation<D>, kernel: K, ranks: &
                     r,
                     grad_w,
                     w: 0.0,
-                    v_ij: if wall_j { v_i } else { v_i - velocity[j] },
+                    v_ij: v_i - velocity[j],
                     m_j: mass[j],
                     rho_i: rho[i],
                     rho_j: rho[j],
@@ -425,9 +427,10 @@ fn rates<K: Kernel, const D: usize>(sim: &mut Simulation<D>, kernel: K, ranks: &
                     if !model.no_slip {
                         continue;
                     }
-                    // Static no-slip wall: the fluid's velocity continued through the face.
+                    // No-slip wall: the fluid's velocity relative to the wall continued through the face.
                     let fluid_distance = r_ij.dot(wall_normal[j]) - wall_depth[j];
-                    pair.v_ij = v_i * morris1997::no_slip_factor(wall_depth[j], fluid_distance, closest);
+                    pair.v_ij =
+                        (v_i - velocity[j]) * morris1997::no_slip_factor(wall_depth[j], fluid_distance, closest);
                 }
                 acc += model.viscosity.acceleration(&pair, h, regulariser, || viscosity_kernel.laplacian(r));
             }
@@ -480,7 +483,7 @@ fn density_rates<K: Kernel, const D: usize>(sim: &mut Simulation<D>, kernel: K) 
                 grad_w: w.gradient(r_ij, r),
                 w: 0.0,
                 // Walls are at rest.
-                v_ij: if wall_j { v_i } else { v_i - velocity[j] },
+                v_ij: v_i - velocity[j],
                 m_j: mass[j],
                 rho_i: rho[i],
                 rho_j: rho[j],

@@ -91,6 +91,8 @@ impl<const D: usize> Simulation<D> {
         sim.step = state.step;
         sim.dt = state.dt;
         sim.rates_current = state.rates_current;
+        // The moving walls at the state's time (the places it holds) with their normals.
+        sim.place_bodies(sim.time).map_err(|e| BuildError::Checkpoint(e.to_string()))?;
         sim.rates_of_state(&mut super::OneRank).map_err(|e| BuildError::Checkpoint(e.to_string()))?;
         Ok(sim)
     }

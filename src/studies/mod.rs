@@ -2,6 +2,8 @@
 //!
 //! - [`kernel_accuracy`]: the report's study of summation-density accuracy
 //!   against kernel and support radius;
+//! - [`biesel1951`]: the waves of a piston wave maker, and a gauge record's
+//!   height and period;
 //! - [`dam_break`]: the surge front of a collapsing column against experiment,
 //!   the layer walls slow, and fluid clinging to walls;
 //! - [`hydrostatic`]: the pressure of water at rest against `ρ₀ g d`;
@@ -11,6 +13,7 @@
 //!   [`shock_tube`] (Sod), [`sedov_taylor`], [`noh`], [`gresho_chan1990`],
 //!   [`kelvin_helmholtz`] (McNally et al. 2012).
 
+pub mod biesel1951;
 pub mod dam_break;
 pub mod gresho_chan1990;
 pub mod hydrostatic;

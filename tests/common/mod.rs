@@ -49,3 +49,26 @@ pub fn assert_same_files(found: &[(String, Vec<u8>)], expected: &[(String, Vec<u
 /// The 2D dam break at a coarse spacing, 50 steps, a frame every 12.
 pub const DAM_BREAK: [&str; 7] =
     ["dam-break-2d", "--set", "particles.spacing=0.008", "--set", "output.interval=0.001", "--end-time", "0.004"];
+
+/// A scene from its text, or the test fails with the reason.
+pub fn parse(text: &str) -> sph::scene::Scene {
+    sph::scene::Scene::parse(text, "test").unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// A built-in scene with some lines replaced.
+pub fn built_in(name: &str, edits: &[(&str, &str)]) -> sph::scene::Scene {
+    let (_, _, text) = sph::scene::BUILT_IN.iter().find(|b| b.0 == name).unwrap();
+    let mut text = text.to_string();
+    for (from, to) in edits {
+        assert!(text.contains(from), "{name} has no `{from}`");
+        text = text.replacen(from, to, 1);
+    }
+    parse(&text)
+}
+
+/// Steps `sim` to `end`, or the test fails with the reason.
+pub fn run_to<const D: usize>(sim: &mut sph::simulation::Simulation<D>, end: f64) {
+    while sim.time < end * (1.0 - 1e-12) {
+        sim.step(end).unwrap_or_else(|e| panic!("{e}"));
+    }
+}

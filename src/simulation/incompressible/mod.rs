@@ -312,10 +312,10 @@ impl<K: Kernel, const D: usize> Pass for DensityPass<'_, K, D> {
     }
 }
 
-/// Runs `pass` for every fluid particle into `out` (walls get `wall`).
-fn for_fluid<P: Pass>(pass: &P, wall: &[bool], out: &mut [P::Output], at_wall: impl Fn() -> P::Output + Sync) {
+/// Runs `pass` for every fluid particle `i` into `out[i]` (walls get `at_wall(i)`).
+fn for_fluid<P: Pass>(pass: &P, wall: &[bool], out: &mut [P::Output], at_wall: impl Fn(usize) -> P::Output + Sync) {
     out.par_iter_mut().enumerate().with_min_len(64).for_each(|(i, o)| {
-        *o = if wall[i] { at_wall() } else { passes::run(pass, i) };
+        *o = if wall[i] { at_wall(i) } else { passes::run(pass, i) };
     });
 }
 
@@ -402,7 +402,8 @@ impl<const D: usize> Simulation<D> {
         let (p, wall, rho0) = (&self.particles, &self.wall, self.model.rest_density);
         let s = &mut self.incompressible;
         s.velocity.clear();
-        s.velocity.par_extend((0..n).into_par_iter().map(|i| if wall[i] { Vector::zeros() } else { p.velocity[i] }));
+        // Walls carry their own velocity (zero for still walls).
+        s.velocity.par_extend(p.velocity.par_iter().copied());
         s.volume.clear();
         s.volume.par_extend(p.mass.par_iter().map(|&m| m / rho0));
         s.fluid.clear();
@@ -525,6 +526,8 @@ impl<const D: usize> Simulation<D> {
         self.timings.pressure_solve += start.elapsed().as_secs_f64();
         let start = Instant::now();
         let report = self.drift(dt);
+        ranks.agree(self.place_bodies(self.time + dt))?;
+        self.damp(dt);
         self.time += dt;
         self.step += 1;
         self.dt = dt;
@@ -617,7 +620,8 @@ impl<const D: usize> Simulation<D> {
                 base: &s.base,
                 dt,
             };
-            for_fluid(&pressure, wall, &mut s.trial[..owned], Vector::zeros);
+            let velocity = &s.velocity;
+            for_fluid(&pressure, wall, &mut s.trial[..owned], |i| velocity[i]);
             ranks.share_field(FieldMut::Vector(&mut s.trial));
             if how.predicted_positions {
                 let (x, domain) = (&self.particles.position, self.domain);
@@ -625,11 +629,11 @@ impl<const D: usize> Simulation<D> {
                     *y = if wall[i] { x[i] } else { domain.wrap(x[i] + s.trial[i] * dt) };
                 });
                 let density = DensityPass(&model, &self.lists, &inputs, &s.predicted);
-                for_fluid(&density, wall, &mut s.residual[..owned], || 0.0);
+                for_fluid(&density, wall, &mut s.residual[..owned], |_| 0.0);
                 s.residual[..owned].par_iter_mut().for_each(|r| *r -= 1.0);
             } else {
                 let divergence = TableDivergencePass(&self.lists, &s.pairs, &s.trial);
-                for_fluid(&divergence, wall, &mut s.residual[..owned], || 0.0);
+                for_fluid(&divergence, wall, &mut s.residual[..owned], |_| 0.0);
                 let (rho, residual) = (&s.density_ratio, &mut s.residual[..owned]);
                 residual.par_iter_mut().enumerate().for_each(|(i, r)| {
                     *r = match target {

@@ -56,7 +56,7 @@ pub(crate) struct PassModel<K: Kernel, const D: usize> {
 pub(crate) struct PassInputs<'a, const D: usize> {
     /// Positions.
     pub position: &'a [Vector<D>],
-    /// Velocities, zero for walls.
+    /// Velocities (the wall's own for walls, zero for still ones).
     pub velocity: &'a [Vector<D>],
     /// `V = m/ρ₀`.
     pub volume: &'a [f64],
@@ -146,7 +146,7 @@ pub(crate) fn first<K: Kernel, const D: usize>(
         let mut vr_visc = [0.0; LANES];
         for k in 0..D {
             for l in 0..LANES {
-                vr_visc[l] += (beta[l] * v_i[k] - v[k][l]) * d[k][l];
+                vr_visc[l] += beta[l] * (v_i[k] - v[k][l]) * d[k][l];
             }
         }
         let (mut radial, mut along) = ([0.0; LANES], [0.0; LANES]);
@@ -170,7 +170,7 @@ pub(crate) fn first<K: Kernel, const D: usize>(
         }
         for k in 0..D {
             for l in 0..LANES {
-                acc[k][l] += d[k][l] * radial[l] + (beta[l] * v_i[k] - v[k][l]) * along[l];
+                acc[k][l] += d[k][l] * radial[l] + beta[l] * (v_i[k] - v[k][l]) * along[l];
             }
         }
     }

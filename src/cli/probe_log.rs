@@ -1,0 +1,169 @@
+//! `probes.csv` and `probes.png` of a run: the scene's probes sampled every
+//! `output.probe_interval` of simulated time.
+
+use sph::io::run_folder::RunFolder;
+use sph::plot::{LineChart, Series, SeriesStyle, line_charts};
+use sph::scene::{ProbeKind, Scene};
+use sph::simulation::Simulation;
+use sph::simulation::probes::{Probe, sample};
+use std::path::Path;
+
+/// The probe file of a run.
+pub(super) const PROBES: &str = "probes.csv";
+
+/// The probes of a run and what they have recorded.
+pub(super) struct ProbeLog<const D: usize> {
+    probes: Vec<Probe<D>>,
+    interval: f64,
+    /// The next sample's number: sample `k` is due at `k · interval`.
+    next: u64,
+    csv: String,
+}
+
+impl<const D: usize> ProbeLog<D> {
+    /// The scene's probes, their samples due from `restart` on (the start if
+    /// `None`), with the rows up to then that `kept` (the folder of the run
+    /// continued) holds.
+    pub(super) fn new(scene: &Scene, restart: Option<f64>, kept: Option<&Path>) -> Self {
+        let vector = |v: &[f64]| sph::math::Vector::<D>::from_fn(|k| v.get(k).copied().unwrap_or(0.0));
+        let probes: Vec<Probe<D>> = (scene.probe.iter())
+            .map(|p| match p.kind {
+                ProbeKind::Point => Probe::Point { name: p.name.clone(), at: vector(&p.at) },
+                ProbeKind::Elevation => Probe::Elevation { name: p.name.clone(), at: vector(&p.at) },
+            })
+            .collect();
+        let columns: Vec<String> = probes.iter().flat_map(Probe::columns).collect();
+        let mut csv = format!("t,{}\n", columns.join(","));
+        let interval = scene.output.probe_interval.unwrap_or(scene.output.interval);
+        let mut log = Self { probes, interval, next: 0, csv: String::new() };
+        if let Some(t0) = restart {
+            log.advance(t0);
+            if let Some(Ok(old)) = kept.map(|dir| std::fs::read_to_string(dir.join(PROBES))) {
+                let keep = |t: f64| t <= t0 * (1.0 + 1e-12);
+                for line in old.lines().skip(1) {
+                    if line.split(',').next().and_then(|t| t.parse::<f64>().ok()).is_some_and(keep) {
+                        csv.push_str(line);
+                        csv.push('\n');
+                    }
+                }
+            }
+        }
+        log.csv = csv;
+        log
+    }
+
+    /// Marks the samples due up to `t` as taken.
+    pub(super) fn advance(&mut self, t: f64) {
+        self.next = (t / self.interval * (1.0 + 1e-9)).floor() as u64 + 1;
+    }
+
+    /// Whether there are probes and a sample is due at `t`.
+    pub(super) fn due(&self, t: f64) -> bool {
+        !self.probes.is_empty() && t >= self.next as f64 * self.interval * (1.0 - 1e-9)
+    }
+
+    /// Samples `sim` and writes the file (then [`advance`](Self::advance)).
+    pub(super) fn record(&mut self, sim: &Simulation<D>, folder: &mut RunFolder) -> anyhow::Result<()> {
+        let values = sample(sim, &self.probes);
+        sph::io::push_f64(&mut self.csv, sim.time);
+        for v in values {
+            self.csv.push(',');
+            sph::io::push_f64(&mut self.csv, v);
+        }
+        self.csv.push('\n');
+        folder.write(PROBES, &self.csv)?;
+        Ok(())
+    }
+
+    /// The record of column `name`: `(t, value)` rows.
+    fn column(&self, name: &str) -> Vec<(f64, f64)> {
+        let mut lines = self.csv.lines();
+        let Some(c) = lines.next().and_then(|h| h.split(',').position(|col| col == name)) else { return Vec::new() };
+        lines
+            .filter_map(|l| {
+                let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap_or(f64::NAN)).collect();
+                Some((*v.first()?, *v.get(c)?))
+            })
+            .collect()
+    }
+
+    /// The summary's lines for `analysis.wave_maker`: the first elevation
+    /// probe's waves over the second half of the run to `end_time` against
+    /// the first piston's waves of theory, in the still water of the fluid
+    /// boxes (from their lowest floor to the gauge's first sample).
+    pub(super) fn wave_maker(&self, scene: &Scene, end_time: f64) -> Option<String> {
+        use sph::scene::MotionConfig;
+        use sph::studies::biesel1951;
+        if !scene.analysis.wave_maker {
+            return None;
+        }
+        let (stroke, period) = scene.wall.iter().find_map(|w| match w.motion {
+            Some(MotionConfig::Piston { stroke, period, .. }) => Some((stroke, period)),
+            _ => None,
+        })?;
+        let gauge = scene.probe.iter().find(|p| p.kind == ProbeKind::Elevation)?;
+        let record = self.column(&format!("{}_elevation", gauge.name));
+        let up = D - 1;
+        let boxes = || scene.fluid.iter().filter(|f| f.has_box());
+        let floor = boxes().map(|f| f.min[up]).fold(f64::INFINITY, f64::min);
+        // The still level is the gauge's first sample: the lattice rounds a box's
+        // height to whole spacings.
+        let depth = record.first()?.1 - floor;
+        let gravity = scene.gravity.as_ref().map_or(0.0, |g| g.iter().map(|x| x * x).sum::<f64>().sqrt());
+        let height = biesel1951::wave_height(stroke, period, depth, gravity);
+        let (from, to) = (0.5 * end_time, end_time);
+        let Some(waves) = biesel1951::waves(&record, from, to) else {
+            return Some(format!(
+                "wave maker: no whole wave at `{}` over {from} ≤ t ≤ {to} s (theory: H = {height:.4} m)\n",
+                gauge.name
+            ));
+        };
+        Some(format!(
+            "wave maker (Biésel 1951), stroke {stroke} m, period {period} s, depth {depth:.4} m: at `{}` over {from} ≤ t ≤ {to} s, {} waves of height {:.4} m against {height:.4} m ({:+.1}%), period {:.4} s ({:+.2}%)\n",
+            gauge.name,
+            waves.count,
+            waves.height,
+            100.0 * (waves.height / height - 1.0),
+            waves.period,
+            100.0 * (waves.period / period - 1.0),
+        ))
+    }
+
+    /// `probes.png`: each column against time, one chart per column.
+    pub(super) fn plot(&self, folder: &mut RunFolder, label: &str) -> anyhow::Result<()> {
+        if self.probes.is_empty() {
+            return Ok(());
+        }
+        let mut lines = self.csv.lines();
+        let header: Vec<&str> = lines.next().unwrap_or_default().split(',').skip(1).collect();
+        let rows: Vec<Vec<f64>> =
+            lines.map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap_or(f64::NAN)).collect()).collect();
+        let charts: Vec<LineChart> = (header.iter().enumerate())
+            .map(|(c, name)| {
+                let unit = if name.ends_with("_p") {
+                    "Pa"
+                } else if name.ends_with("_elevation") {
+                    "m"
+                } else {
+                    "m/s"
+                };
+                let points = rows.iter().filter(|r| r.len() > c + 1 && r[c + 1].is_finite()).map(|r| (r[0], r[c + 1]));
+                LineChart {
+                    title: format!("{label}: {name}"),
+                    x_label: "t (s)".into(),
+                    y_label: format!("{name} ({unit})"),
+                    log_x: false,
+                    log_y: false,
+                    series: vec![Series {
+                        label: name.to_string(),
+                        points: points.collect(),
+                        style: SeriesStyle::Line,
+                    }],
+                }
+            })
+            .collect();
+        let path = folder.record(&["probes.png"])?;
+        line_charts(&path, &charts, charts.len().min(2))?;
+        Ok(())
+    }
+}
