@@ -369,3 +369,58 @@ fn the_wave_maker_makes_waves_of_its_period_at_a_small_size() {
     assert!(height.abs() < 10.0, "{line}");
     assert!(read(dir.path(), "probes.png").len() > 1000);
 }
+
+/// Water sloshing in the shipped cylinder tank (a mesh wall), small, for
+/// 2 s: no fluid particle crosses the wall (none is outside the cavity by
+/// more than a quarter spacing, the play between wall particles) and the
+/// fluid's volume `Σ m/ρ` stays within 1%.
+#[test]
+fn the_mesh_tank_holds_its_water_and_its_volume() {
+    let dx = 0.025;
+    let scene = built_in("mesh-tank-3d", &[("spacing = 0.01 ", "spacing = 0.025 ")]);
+    let mut sim = Simulation::<3>::from_scene(&scene).unwrap();
+    let volume = |sim: &Simulation<3>| -> f64 {
+        (0..sim.particles.len())
+            .filter(|&i| !sim.wall[i])
+            .map(|i| sim.particles.mass[i] / sim.particles.density[i])
+            .sum()
+    };
+    let initial = volume(&sim);
+    let tank = sph::scene::mesh::SHIPPED.iter().find(|m| m.0 == "meshes/cylinder-tank.obj").unwrap();
+    let mesh = sph::geometry::parse_mesh(tank.0, tank.1).unwrap();
+    let bins = sph::geometry::FaceBins::new(&mesh, dx);
+    let (mut worst, mut deepest) = (0.0f64, 0.0f64);
+    while sim.time < scene.end_time * (1.0 - 1e-12) {
+        for _ in 0..100 {
+            sim.step(scene.end_time).unwrap();
+        }
+        for x in fluid(&sim).into_iter().filter(|&x| mesh.winding_number(x) < 0.5) {
+            let beyond = bins.closest_within(x, dx).map_or(f64::INFINITY, |c| c.distance);
+            deepest = deepest.max(beyond);
+            assert!(beyond < 0.25 * dx, "t = {}: fluid at {:?}, {beyond} m beyond the wall", sim.time, x.0);
+        }
+        worst = worst.max((volume(&sim) / initial - 1.0).abs());
+    }
+    println!("largest volume change {:.3}%, deepest {:.4} dx beyond the surface", 100.0 * worst, deepest / dx);
+    assert!(worst < 0.01, "the volume changed by {:.2}%", 100.0 * worst);
+}
+
+/// The SPHERIC obstacle, a mesh placed by a translation, is a block of wall
+/// particles in its box, clear of the fluid column.
+#[test]
+fn the_spheric_obstacle_is_placed_as_published() {
+    let scene = built_in("obstacle-3d", &[("spacing = 0.02 ", "spacing = 0.04 ")]);
+    let sim = Simulation::<3>::from_scene(&scene).unwrap();
+    let (lo, hi) = ([0.6635, 0.2985, 0.0], [0.8245, 0.7015, 0.161]);
+    let obstacle: Vec<_> = walls(&sim)
+        .into_iter()
+        .map(|i| sim.particles.position[i])
+        .filter(|x| x[0] > 0.3 && x[0] < 1.5 && x[1] > 0.1 && x[1] < 0.9 && x[2] > 0.0)
+        .collect();
+    assert!(!obstacle.is_empty());
+    for x in &obstacle {
+        assert!((0..3).all(|k| lo[k] <= x[k] && x[k] <= hi[k]), "obstacle particle at {:?}", x.0);
+    }
+    assert!(fluid(&sim).iter().all(|x| x[0] >= 1.992), "the column stands at x ≥ 1.992 m");
+    assert_eq!(sim.cleared, 0);
+}
