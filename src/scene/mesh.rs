@@ -2,7 +2,7 @@
 //! names (relative to the scene file), and the checks of their keys.
 //!
 //! A scene loaded from a file has its relative `file` keys made absolute
-//! when it is loaded ([`absolute_files`]), so that the text a run keeps (in
+//! when it is loaded, so that the text a run keeps (in
 //! its folder and its checkpoints) finds them from anywhere. A relative name
 //! that is one of the shipped meshes ([`SHIPPED`]) is that mesh, so the
 //! built-in scenes need no files.
