@@ -124,8 +124,8 @@ fn a_polygon_tank_places_walls_outside_and_fluid_clear_of_its_surface() {
 }
 
 /// The shipped cylinder tank, small: the fluid is inside the cavity and below
-/// the tilted plane, half a spacing clear of the surface; the wall particles
-/// are outside it.
+/// the tilted plane, a spacing or more from every wall particle (the
+/// lattice's own spacing); the wall particles are outside it.
 #[test]
 fn the_mesh_tank_places_fluid_in_the_cavity_and_walls_outside() {
     let scene = built_in("mesh-tank-3d", &[("spacing = 0.01 ", "spacing = 0.025 ")]);
@@ -139,9 +139,12 @@ fn the_mesh_tank_places_fluid_in_the_cavity_and_walls_outside() {
         let radial = (x[0] * x[0] + x[1] * x[1]).sqrt();
         // The polygonal cylinder's flats are inside the circle by r(1 − cos(π/48)).
         let flat = r * (std::f64::consts::PI / 48.0).cos();
-        assert!(radial <= flat - 0.5 * dx + 1e-9 && x[2] >= 0.5 * dx - 1e-9, "fluid at {x:?}");
+        assert!(radial <= flat && x[2] >= 0.0, "fluid at {x:?}");
         assert!((x - Vector::new([0.0, 0.0, 0.15])).dot(normal) <= 1e-12, "fluid above the plane at {x:?}");
     }
+    let wall_positions: Vec<Vector<3>> = walls(&sim).into_iter().map(|i| sim.particles.position[i]).collect();
+    let close = sph::geometry::fill::near_any(&fluid, &wall_positions, dx * (1.0 - 1e-9));
+    assert!(close.iter().all(|c| !c), "fluid closer than a spacing to a wall particle");
     for i in walls(&sim) {
         let x = sim.particles.position[i];
         let radial = (x[0] * x[0] + x[1] * x[1]).sqrt();
@@ -260,6 +263,7 @@ fn a_motionless_body_changes_no_bit() {
         mesh: None,
         solid: Default::default(),
         motion: None,
+        floating: None,
     });
     let mut moving = scene.clone();
     moving.wall.last_mut().unwrap().motion =
@@ -290,7 +294,8 @@ fn same_file(a: &std::path::Path, b: &std::path::Path, name: &str) -> bool {
 }
 
 /// The wave tank (a moving piston, a damping zone, a gauge) gives the same
-/// checkpoint and probe record on several ranks as in one, with each solver.
+/// checkpoint, probe record and body record (the loads on its named walls)
+/// on several ranks as in one, with each solver.
 #[test]
 fn the_wave_tank_on_several_ranks_gives_the_serial_bits() {
     let dir = tempfile::tempdir().unwrap();
@@ -303,7 +308,7 @@ fn the_wave_tank_on_several_ranks_gives_the_serial_bits() {
         let mut args = scene.to_vec();
         args.extend(["--ranks", "3"]);
         sph_run(&ranks, &args);
-        for name in ["checkpoint.bin", "probes.csv"] {
+        for name in ["checkpoint.bin", "probes.csv", "bodies.csv"] {
             assert!(same_file(&serial, &ranks, name), "{method}: {name} differs on 3 ranks");
         }
         let probes = String::from_utf8(read(&serial, "probes.csv")).unwrap();

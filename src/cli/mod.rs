@@ -1,6 +1,7 @@
 //! Command-line parsing and the subcommands.
 
 mod bench;
+mod body_log;
 mod decompose;
 mod density;
 mod figures;
@@ -10,6 +11,7 @@ mod progress;
 mod ranks;
 mod run;
 mod signals;
+mod time_series;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;

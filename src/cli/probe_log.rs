@@ -1,8 +1,8 @@
 //! `probes.csv` and `probes.png` of a run: the scene's probes sampled every
 //! `output.probe_interval` of simulated time.
 
+use super::time_series::TimeSeries;
 use sph::io::run_folder::RunFolder;
-use sph::plot::{LineChart, Series, SeriesStyle, line_charts};
 use sph::scene::{ProbeKind, Scene};
 use sph::simulation::Simulation;
 use sph::simulation::probes::{Probe, sample};
@@ -11,13 +11,16 @@ use std::path::Path;
 /// The probe file of a run.
 pub(super) const PROBES: &str = "probes.csv";
 
+/// The simulated time between samples of probes and bodies:
+/// `output.probe_interval`, else the frame interval.
+pub(super) fn sample_interval(scene: &Scene) -> f64 {
+    scene.output.probe_interval.unwrap_or(scene.output.interval)
+}
+
 /// The probes of a run and what they have recorded.
 pub(super) struct ProbeLog<const D: usize> {
     probes: Vec<Probe<D>>,
-    interval: f64,
-    /// The next sample's number: sample `k` is due at `k · interval`.
-    next: u64,
-    csv: String,
+    series: TimeSeries,
 }
 
 impl<const D: usize> ProbeLog<D> {
@@ -33,58 +36,30 @@ impl<const D: usize> ProbeLog<D> {
             })
             .collect();
         let columns: Vec<String> = probes.iter().flat_map(Probe::columns).collect();
-        let mut csv = format!("t,{}\n", columns.join(","));
-        let interval = scene.output.probe_interval.unwrap_or(scene.output.interval);
-        let mut log = Self { probes, interval, next: 0, csv: String::new() };
-        if let Some(t0) = restart {
-            log.advance(t0);
-            if let Some(Ok(old)) = kept.map(|dir| std::fs::read_to_string(dir.join(PROBES))) {
-                let keep = |t: f64| t <= t0 * (1.0 + 1e-12);
-                for line in old.lines().skip(1) {
-                    if line.split(',').next().and_then(|t| t.parse::<f64>().ok()).is_some_and(keep) {
-                        csv.push_str(line);
-                        csv.push('\n');
-                    }
-                }
-            }
-        }
-        log.csv = csv;
-        log
+        let header = format!("t,{}", columns.join(","));
+        let series = TimeSeries::new(PROBES, &header, sample_interval(scene), restart, kept);
+        Self { probes, series }
     }
 
     /// Marks the samples due up to `t` as taken.
     pub(super) fn advance(&mut self, t: f64) {
-        self.next = (t / self.interval * (1.0 + 1e-9)).floor() as u64 + 1;
+        self.series.advance(t);
     }
 
     /// Whether there are probes and a sample is due at `t`.
     pub(super) fn due(&self, t: f64) -> bool {
-        !self.probes.is_empty() && t >= self.next as f64 * self.interval * (1.0 - 1e-9)
+        !self.probes.is_empty() && self.series.due(t)
     }
 
     /// Samples `sim` and writes the file (then [`advance`](Self::advance)).
     pub(super) fn record(&mut self, sim: &Simulation<D>, folder: &mut RunFolder) -> anyhow::Result<()> {
-        let values = sample(sim, &self.probes);
-        sph::io::push_f64(&mut self.csv, sim.time);
-        for v in values {
-            self.csv.push(',');
-            sph::io::push_f64(&mut self.csv, v);
-        }
-        self.csv.push('\n');
-        folder.write(PROBES, &self.csv)?;
-        Ok(())
+        self.series.push(sim.time, None, sample(sim, &self.probes));
+        self.series.write(folder)
     }
 
     /// The record of column `name`: `(t, value)` rows.
     fn column(&self, name: &str) -> Vec<(f64, f64)> {
-        let mut lines = self.csv.lines();
-        let Some(c) = lines.next().and_then(|h| h.split(',').position(|col| col == name)) else { return Vec::new() };
-        lines
-            .filter_map(|l| {
-                let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap_or(f64::NAN)).collect();
-                Some((*v.first()?, *v.get(c)?))
-            })
-            .collect()
+        self.series.column(name)
     }
 
     /// The summary's lines for `analysis.wave_maker`: the first elevation
@@ -134,36 +109,15 @@ impl<const D: usize> ProbeLog<D> {
         if self.probes.is_empty() {
             return Ok(());
         }
-        let mut lines = self.csv.lines();
-        let header: Vec<&str> = lines.next().unwrap_or_default().split(',').skip(1).collect();
-        let rows: Vec<Vec<f64>> =
-            lines.map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap_or(f64::NAN)).collect()).collect();
-        let charts: Vec<LineChart> = (header.iter().enumerate())
-            .map(|(c, name)| {
-                let unit = if name.ends_with("_p") {
-                    "Pa"
-                } else if name.ends_with("_elevation") {
-                    "m"
-                } else {
-                    "m/s"
-                };
-                let points = rows.iter().filter(|r| r.len() > c + 1 && r[c + 1].is_finite()).map(|r| (r[0], r[c + 1]));
-                LineChart {
-                    title: format!("{label}: {name}"),
-                    x_label: "t (s)".into(),
-                    y_label: format!("{name} ({unit})"),
-                    log_x: false,
-                    log_y: false,
-                    series: vec![Series {
-                        label: name.to_string(),
-                        points: points.collect(),
-                        style: SeriesStyle::Line,
-                    }],
-                }
-            })
-            .collect();
-        let path = folder.record(&["probes.png"])?;
-        line_charts(&path, &charts, charts.len().min(2))?;
-        Ok(())
+        let unit = |name: &str| {
+            if name.ends_with("_p") {
+                "Pa"
+            } else if name.ends_with("_elevation") {
+                "m"
+            } else {
+                "m/s"
+            }
+        };
+        self.series.plot(folder, "probes.png", label, None, unit)
     }
 }

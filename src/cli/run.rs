@@ -1,6 +1,7 @@
 //! `sph run`: a simulation from a scene, with frames, diagnostics, checkpoints
 //! and restarts; `sph scenes`: the built-in scenes.
 
+use super::body_log::BodyLog;
 use super::figures::{RunFigures, time_split};
 use super::probe_log::ProbeLog;
 use super::ranks::{self, Reported, together};
@@ -537,13 +538,20 @@ fn run_in<const D: usize>(
         );
         if whole.cleared > 0 {
             println!(
-                "{} fluid lattice points left out: in a mesh wall, or within half a spacing of its surface",
+                "{} fluid points left out: in a mesh wall, or within half a spacing of its surface and a spacing of its particles",
                 whole.cleared
             );
         }
         if !whole.bodies.is_empty() {
-            let names: Vec<&str> = whole.bodies.iter().map(|b| b.name.as_str()).collect();
-            println!("moving walls: {}", names.join(", "));
+            use sph::bodies::BodyKind;
+            let names: Vec<String> = (whole.bodies.iter())
+                .map(|b| match &b.kind {
+                    BodyKind::Still => format!("{} (still)", b.name),
+                    BodyKind::Moving { .. } => format!("{} (moving)", b.name),
+                    BodyKind::Floating(r) => format!("{} (floating, {} kg)", b.name, significant(r.mass)),
+                })
+                .collect();
+            println!("bodies, in bodies.csv: {}", names.join(", "));
         }
         if let Some(t) = restart_time {
             println!("continuing from t = {t} s, step {}", whole.step);
@@ -589,17 +597,29 @@ fn run_in<const D: usize>(
     }
     let kept = (claim == Claim::Continue).then_some(dir);
     let mut probes = ProbeLog::<D>::new(scene, restart_time, kept);
-    // Samples the probes if due (collective).
+    let mut bodies = BodyLog::new(&run.sim, scene, restart_time, kept);
+    // Samples the probes and the bodies if due (collective).
     let mut sample = |output: &mut Option<Output<D>>, run: &Distributed<_, D>| {
-        if !probes.due(run.sim.time) {
+        let t = run.sim.time;
+        let (bodies_due, probes_due) = (bodies.due(t), probes.due(t));
+        if !(bodies_due || probes_due) {
             return Ok(());
         }
-        let whole = run.gather();
-        let written = match (output.as_mut(), whole) {
-            (Some(output), Some(whole)) => probes.record(&whole, &mut output.folder),
-            _ => Ok(()),
-        };
-        probes.advance(run.sim.time);
+        let mut written = Ok(());
+        if bodies_due {
+            // Every rank holds the same bodies.
+            if let Some(output) = output.as_mut() {
+                written = bodies.record(&run.sim, &mut output.folder);
+            }
+            bodies.advance(t);
+        }
+        if probes_due {
+            let whole = run.gather();
+            if let (Some(output), Some(whole), true) = (output.as_mut(), whole, written.is_ok()) {
+                written = probes.record(&whole, &mut output.folder);
+            }
+            probes.advance(t);
+        }
         together(comm, written)
     };
     sample(&mut output, &run)?;
@@ -669,6 +689,7 @@ fn run_in<const D: usize>(
     write_checkpoint(&mut output, &run, next_frame)?;
     if let Some(output) = output.as_mut() {
         probes.plot(&mut output.folder, label)?;
+        bodies.plot(&mut output.folder, label)?;
     }
     let wall_time = started.elapsed().as_secs_f64();
     let steps = run.sim.step - start_step;

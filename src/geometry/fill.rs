@@ -176,3 +176,26 @@ pub fn clear_of<const D: usize>(mesh: &Mesh<D>, points: &[Vector<D>], clearance:
     let bins = FaceBins::new(mesh, clearance.max(1e-12));
     points.par_iter().with_min_len(64).map(|&p| bins.closest_within(p, clearance).is_none()).collect()
 }
+
+/// Whether each of `points` lies within `radius` of one of `centres`
+/// (binned on a grid of cells `radius` wide).
+pub fn near_any<const D: usize>(points: &[Vector<D>], centres: &[Vector<D>], radius: f64) -> Vec<bool> {
+    use std::collections::HashMap;
+    let cell = |x: Vector<D>| -> [i64; D] { std::array::from_fn(|k| (x[k] / radius).floor() as i64) };
+    let mut bins: HashMap<[i64; D], Vec<Vector<D>>> = HashMap::new();
+    for &c in centres {
+        bins.entry(cell(c)).or_default().push(c);
+    }
+    let r2 = radius * radius;
+    points
+        .par_iter()
+        .with_min_len(64)
+        .map(|&p| {
+            let home = cell(p);
+            (0..3usize.pow(D as u32)).any(|code| {
+                let key: [i64; D] = std::array::from_fn(|k| home[k] + (code / 3usize.pow(k as u32) % 3) as i64 - 1);
+                bins.get(&key).is_some_and(|cs| cs.iter().any(|&c| (c - p).norm_squared() < r2))
+            })
+        })
+        .collect()
+}

@@ -17,14 +17,17 @@
 //!
 //! [`fill`] turns these into particles: lattice points inside a volume (the
 //! fluid), or within a depth of a surface on its solid side (wall layers, with
-//! normals and depths).
+//! normals and depths). [`MassProperties`] gives a closed mesh's volume,
+//! centre of mass and inertia, for floating bodies.
 
 pub mod ericson2005;
 pub mod fill;
 pub mod jacobson2013;
+mod mass_properties;
 mod mesh;
 mod read;
 
+pub use mass_properties::MassProperties;
 pub use mesh::{Closest, FaceBins, Mesh, Transform};
 pub use read::{parse_mesh, read_mesh};
 

@@ -8,7 +8,7 @@
 //! built-in scenes need no files.
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
-use super::{MeshConfig, MotionConfig, PlaneConfig, RotateConfig, Scale};
+use super::{FloatingConfig, MeshConfig, MotionConfig, PlaneConfig, RotateConfig, Scale};
 use crate::bodies::motion::{Motion, Series};
 use crate::geometry::{Mesh, MeshError, Transform, parse_mesh};
 use crate::math::Vector;
@@ -213,6 +213,45 @@ impl MotionConfig {
                 Motion::Series(Series::parse(&text, file, pivot, axis3(axis)).map_err(|e| e.to_string())?)
             }
         })
+    }
+}
+
+impl FloatingConfig {
+    /// Checks the mass (one of `density`, `mass`, > 0) and the fixed axes.
+    pub(super) fn validate(&self, key: &str, d: usize) -> Result<(), (String, String)> {
+        let k = |name: &str| format!("{key}.{name}");
+        if d == 1 {
+            return Err((key.into(), "floating bodies need 2 or 3 dimensions".into()));
+        }
+        match (self.density, self.mass) {
+            (Some(rho), None) => super::positive(&k("density"), rho)?,
+            (None, Some(m)) => super::positive(&k("mass"), m)?,
+            _ => return Err((key.into(), "give its `density` (kg/m³) or its `mass` (kg), one of them".into())),
+        }
+        self.fixed_axes(d).map(|_| ()).map_err(|why| (k("fixed"), why))
+    }
+
+    /// The fixed degrees of freedom, from the names `x`, `y`, `z`, `rx`,
+    /// `ry`, `rz` (in 2D `x`, `y`, `rz`).
+    pub fn fixed_axes(&self, d: usize) -> Result<crate::bodies::Fixed, String> {
+        let mut fixed = crate::bodies::Fixed::default();
+        let allowed: &[&str] = if d == 2 { &["x", "y", "rz"] } else { &["x", "y", "z", "rx", "ry", "rz"] };
+        for name in &self.fixed {
+            let slot = match name.as_str() {
+                n if !allowed.contains(&n) => None,
+                "x" => Some(&mut fixed.translation[0]),
+                "y" => Some(&mut fixed.translation[1]),
+                "z" => Some(&mut fixed.translation[2]),
+                "rx" => Some(&mut fixed.rotation[0]),
+                "ry" => Some(&mut fixed.rotation[1]),
+                _ => Some(&mut fixed.rotation[2]),
+            };
+            match slot {
+                Some(s) => *s = true,
+                None => return Err(format!("`{name}` is no axis of a {d}D body; expected {}", allowed.join(", "))),
+            }
+        }
+        Ok(fixed)
     }
 }
 

@@ -41,12 +41,18 @@
 //!                              # the names of scenes/meshes/ are built in), `points` a polygon (2D); scale (one
 //!                              # factor or one per axis), then rotate (degrees; no axis in 2D), then translate.
 //!                              # Walls are ⌈H/dx⌉ spacings deep, with normals and depths from the surface;
-//!                              # fluid in the solid or closer than dx/2 to the surface is left out (and counted)
+//!                              # fluid in the solid, or within dx/2 of the surface and closer than dx to a wall
+//!                              # particle, is left out (and counted); meshes use the first fluid box's lattice
 //! solid = "inside"             # "inside" (an obstacle) | "outside" (a tank's cavity)
 //! [wall.motion]                # optional prescribed motion (2D, 3D), its velocity in the wall conditions
 //! type = "piston"              # "translation" (velocity) | "piston" (direction, stroke m, period s)
 //!                              # | "flap" (hinge, axis, amplitude in degrees, period) | "rotation" (centre, axis,
 //!                              # omega rad/s) | "series" (file: CSV `t, x, y[, z], angle` in degrees; pivot, axis)
+//! floating = { density = 500.0, fixed = ["x", "rz"] }
+//!                              # or a floating rigid body (not with motion): `density` (kg/m³) or `mass` (kg;
+//!                              # per metre in 2D), mass properties from its box or closed mesh; `fixed` holds
+//!                              # translations x, y, z and rotations rx, ry, rz (2D: rz) at rest. Every named,
+//!                              # moving or floating wall is a body with its force and torque in bodies.csv
 //!
 //! [[container]]                # walls around a box, `thickness` thick (default: ⌈H/dx⌉ layers)
 //! inner_min = [0.0, 0.0]
@@ -211,6 +217,11 @@ pub const BUILT_IN: &[(&str, &str, &str)] = &[
         "wave-tank-2d",
         "a piston wave maker in a 4 m tank with a damping zone, against first-order theory",
         include_str!("../../scenes/wave-tank-2d.toml"),
+    ),
+    (
+        "floating-box-2d",
+        "a box of half the water's density floating in a tank, against Archimedes",
+        include_str!("../../scenes/floating-box-2d.toml"),
     ),
     (
         "mesh-tank-3d",
@@ -611,6 +622,24 @@ impl Scene {
             }
             if let Some(motion) = &w.motion {
                 motion.validate(&key("motion"), d)?;
+            }
+            if let Some(floating) = &w.floating {
+                if w.motion.is_some() {
+                    return fail(&key("floating"), "a wall floats or follows a motion, not both".into());
+                }
+                floating.validate(&key("floating"), d)?;
+                if self.solver.method.is_incompressible() {
+                    return fail(
+                        &key("floating"),
+                        format!(
+                            "floating bodies run with solver.method = \"wcsph\", not {}: coupled explicitly to an incompressible solve, a body lighter than the water it moves with is unstable (Causin et al. 2005)",
+                            self.solver.method
+                        ),
+                    );
+                }
+                if w.mesh.is_some() && w.solid == SolidSide::Outside {
+                    return fail(&key("solid"), "a floating body is the inside of its mesh: solid = \"inside\"".into());
+                }
             }
             if let Some(name) = &w.name {
                 let earlier = self.wall[..i].iter().filter_map(|o| o.name.as_deref());

@@ -290,6 +290,22 @@ pub struct WallBox {
     pub solid: SolidSide,
     /// A prescribed motion (default: still).
     pub motion: Option<MotionConfig>,
+    /// A floating body, moved by the fluid and gravity (not with `motion`).
+    pub floating: Option<FloatingConfig>,
+}
+
+/// `floating = { density | mass, fixed }`: a rigid body in the fluid.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FloatingConfig {
+    /// Its uniform density (kg/m³); or give `mass`.
+    pub density: Option<f64>,
+    /// Its mass (kg; per metre of depth in 2D); or give `density`.
+    pub mass: Option<f64>,
+    /// Degrees of freedom held at rest: `x`, `y`, `z` (translations) and
+    /// `rx`, `ry`, `rz` (rotations about the world axes; only `rz` in 2D).
+    #[serde(default)]
+    pub fixed: Vec<String>,
 }
 
 /// `[[damping]]`: a sponge layer from `start` to full strength at `end`.

@@ -2,9 +2,10 @@
 //! fluid blocks and walls on the lattice, the initial state.
 
 use super::{Model, Simulation, SolveSettings, Timings, damping};
-use crate::bodies::Kinematic;
+use crate::bodies::{Body, BodyKind, Rigid};
 use crate::domain::{Domain, DomainError};
-use crate::geometry::fill::{Lattice, Solid, clear_of, volume_points, wall_layers};
+use crate::geometry::MassProperties;
+use crate::geometry::fill::{Lattice, Solid, clear_of, near_any, volume_points, wall_layers};
 use crate::geometry::{Mesh, MeshError};
 use crate::integrate::TimeStep;
 use crate::kernels::{Kernel, lattice_gradient_moment, lattice_sum};
@@ -268,8 +269,11 @@ impl<const D: usize> Simulation<D> {
         let mut wall = Vec::new();
         let g = model.gravity;
         let g_norm = g.norm();
-        // Meshes are filled on the domain's lattice.
-        let lattice = Lattice { origin: domain.min() + Vector::splat(0.5 * dx), spacing: dx };
+        // Meshes are filled on the lattice of the first fluid box (boxes place
+        // their particles from their lower corner), so that mesh walls and the
+        // fluid beside them keep one spacing apart; else on the domain's.
+        let corner = scene.fluid.iter().find(|f| f.mesh.is_none()).map_or(domain.min(), |f| vector(&f.min));
+        let lattice = Lattice { origin: corner + Vector::splat(0.5 * dx), spacing: dx };
         let mut cleared = 0;
         for (b, block) in scene.fluid.iter().enumerate() {
             let (points, left_out) = fluid_points(scene, block, meshes.fluid[b].as_ref(), &meshes, &lattice);
@@ -338,14 +342,11 @@ impl<const D: usize> Simulation<D> {
         let mut bodies = Vec::new();
         for piece in wall_pieces(scene, &meshes, &lattice) {
             let first_id = particles.len() as u64;
-            if let Some(i) = piece.wall {
-                let w = &scene.wall[i];
-                if let Some(motion) = &w.motion {
-                    let key = format!("wall[{i}].motion");
-                    let motion = motion.load::<D>().map_err(|why| BuildError::Motion { key, why })?;
-                    let name = w.name.clone().unwrap_or_else(|| format!("wall-{i}"));
-                    bodies.push(Kinematic::new(name, motion, first_id, piece.position.clone(), piece.normal.clone()));
-                }
+            if let Some(i) = piece.wall
+                && let Some(kind) = body_kind(scene, i, &meshes)?
+            {
+                let name = scene.wall[i].name.clone().unwrap_or_else(|| format!("wall-{i}"));
+                bodies.push(Body::new(name, kind, first_id, piece.position.clone(), piece.normal.clone()));
             }
             for ((x, normal), depth) in piece.position.into_iter().zip(piece.normal).zip(piece.depth) {
                 wall_normal.push(normal);
@@ -429,6 +430,34 @@ fn wall_depth(scene: &Scene) -> f64 {
     (scene.support_radius() / dx - 1e-9).ceil() * dx
 }
 
+/// What body wall `i` is: floating, moving, or still and named (for its
+/// load); `None` for an unnamed still wall.
+fn body_kind<const D: usize>(
+    scene: &Scene,
+    i: usize,
+    meshes: &SceneMeshes<D>,
+) -> Result<Option<BodyKind<D>>, BuildError> {
+    let w = &scene.wall[i];
+    if let Some(floating) = &w.floating {
+        let key = format!("wall[{i}].floating");
+        let props = match &meshes.wall[i] {
+            Some(mesh) => MassProperties::of_mesh(mesh),
+            None => MassProperties::of_box(vector(&w.min), vector(&w.max)),
+        };
+        let density = floating.density.unwrap_or_else(|| floating.mass.unwrap_or(0.0) / props.volume);
+        let fixed = floating.fixed_axes(D).map_err(|why| BuildError::Motion { key, why })?;
+        let inertia = props.inertia_per_density.map(|row| row.map(|x| x * density));
+        return Ok(Some(BodyKind::Floating(Rigid::at_rest(density * props.volume, inertia, props.centre, fixed))));
+    }
+    if let Some(motion) = &w.motion {
+        let key = format!("wall[{i}].motion");
+        let motion = motion.load::<D>().map_err(|why| BuildError::Motion { key, why })?;
+        let pose = motion.pose(0.0);
+        return Ok(Some(BodyKind::Moving { motion, pose }));
+    }
+    Ok(w.name.as_ref().map(|_| BodyKind::Still))
+}
+
 /// The scene's meshes, read and placed: one per fluid block and per wall
 /// that gives one.
 struct SceneMeshes<const D: usize> {
@@ -492,10 +521,18 @@ fn fluid_points<const D: usize>(
     }
     let before = points.len();
     for (wall, side) in meshes.walls(scene) {
-        // Closer than half a spacing (a point just half a spacing off is kept).
+        // Fluid on the solid side is left out, and fluid within half a spacing
+        // of the surface (a point just half a spacing off is kept) where a wall
+        // particle is closer than a spacing: lattice fluid beside lattice walls
+        // keeps its place one spacing from them, whatever the surface's offset
+        // from the lattice (leaving out all fluid within half a spacing of the
+        // surface would open a gap of up to two spacings there).
+        let layers = wall_layers(wall, lattice, wall_depth(scene), side);
+        let close = near_any(&points, &layers.position, dx * (1.0 - 1e-9));
         let clear = clear_of(wall, &points, 0.5 * dx * (1.0 - 1e-9));
         let inside = wall.contains_all(&points);
-        let keep: Vec<bool> = (0..points.len()).map(|k| clear[k] && inside[k] == (side == Solid::Outside)).collect();
+        let keep: Vec<bool> =
+            (0..points.len()).map(|k| (clear[k] || !close[k]) && inside[k] == (side == Solid::Outside)).collect();
         let mut flags = keep.into_iter();
         points.retain(|_| flags.next().unwrap_or(false));
     }

@@ -23,6 +23,7 @@ pub mod damping;
 mod distributed;
 pub mod incompressible;
 mod lanes;
+mod loads;
 pub mod probes;
 mod rates;
 mod remesh;
@@ -279,10 +280,10 @@ pub struct Simulation<const D: usize> {
     pub dt: f64,
     /// Fluid particles removed for leaving the domain, with their ids.
     pub removed: Vec<u64>,
-    /// The walls that move by a prescribed motion.
-    pub bodies: Vec<crate::bodies::Kinematic<D>>,
-    /// Fluid lattice points the set-up left out for lying in a mesh wall's
-    /// solid or within half a spacing of its surface.
+    /// The bodies: named, moving and floating walls, with their loads.
+    pub bodies: Vec<crate::bodies::Body<D>>,
+    /// Fluid points the set-up left out for lying in a mesh wall's solid, or
+    /// within half a spacing of its surface and a spacing of its particles.
     pub cleared: usize,
     /// Whether `acceleration` etc. hold the rates of the current state.
     pub(crate) rates_current: bool,
@@ -370,16 +371,19 @@ impl<const D: usize> Simulation<D> {
         let dt = ranks.agree(dt)?;
         let (first, second) = kicks(self.model.integrator);
         self.kick(first * dt);
+        self.kick_bodies(first * dt);
         self.timings.integrate += start.elapsed().as_secs_f64();
         self.advance_density_with(dt, ranks);
         let start = Instant::now();
         let report = self.drift(dt);
+        self.drift_bodies(dt);
         ranks.agree(self.place_bodies(self.time + dt))?;
         self.timings.integrate += start.elapsed().as_secs_f64();
         self.compute_rates_with(ranks)?;
         let start = Instant::now();
         if second > 0.0 {
             self.kick(second * dt);
+            self.kick_bodies(second * dt);
         }
         self.damp(dt);
         self.time += dt;
@@ -538,7 +542,7 @@ impl<const D: usize> Simulation<D> {
     /// Moves every wall body to its pose at `t`: its particles' places,
     /// velocities and normals. An error if one would leave the domain.
     pub(crate) fn place_bodies(&mut self, t: f64) -> Result<(), SimulationError> {
-        if self.bodies.is_empty() {
+        if !self.bodies.iter().any(|b| b.moves()) {
             return Ok(());
         }
         for body in &mut self.bodies {
@@ -553,7 +557,11 @@ impl<const D: usize> Simulation<D> {
             .filter(|(_, w)| **w)
             .filter_map(|((x_v_n, &id), _)| {
                 let (x, v, n) = x_v_n;
-                let (body, k) = crate::bodies::owner_of(bodies, id)?;
+                let (b, k) = crate::bodies::owner_of(bodies, id)?;
+                let body = &bodies[b];
+                if !body.moves() {
+                    return None;
+                }
                 let (place, velocity, normal) = body.particle(k);
                 (*x, *v, *n) = (domain.wrap(place), velocity, normal);
                 (!domain.contains(*x)).then(|| (id, body.name.clone(), x.0.to_vec()))
@@ -562,6 +570,55 @@ impl<const D: usize> Simulation<D> {
         match outside {
             Some((id, body, position)) => Err(SimulationError::BodyLeftDomain { time: t, body, id, position }),
             None => Ok(()),
+        }
+    }
+
+    /// The floating bodies' rigid states, in the order of the scene's walls.
+    pub fn floating(&self) -> impl Iterator<Item = &crate::bodies::Rigid<D>> {
+        self.bodies.iter().filter_map(|b| match &b.kind {
+            crate::bodies::BodyKind::Floating(rigid) => Some(rigid),
+            _ => None,
+        })
+    }
+
+    fn floating_mut(&mut self) -> impl Iterator<Item = &mut crate::bodies::Rigid<D>> {
+        self.bodies.iter_mut().filter_map(|b| match &mut b.kind {
+            crate::bodies::BodyKind::Floating(rigid) => Some(rigid),
+            _ => None,
+        })
+    }
+
+    /// Kicks the floating bodies by their loads and gravity over `dt`; their
+    /// particles take the new velocities (where they are).
+    fn kick_bodies(&mut self, dt: f64) {
+        let g = self.model.gravity;
+        let mut any = false;
+        for body in &mut self.bodies {
+            if let crate::bodies::BodyKind::Floating(rigid) = &mut body.kind {
+                rigid.kick(&body.load, g, dt);
+                any = true;
+            }
+        }
+        if !any {
+            return;
+        }
+        let (bodies, p) = (&self.bodies, &mut self.particles);
+        p.velocity.par_iter_mut().zip(&p.id).zip(&self.wall).filter(|(_, w)| **w).for_each(|((v, &id), _)| {
+            if let Some((b, k)) = crate::bodies::owner_of(bodies, id)
+                && matches!(bodies[b].kind, crate::bodies::BodyKind::Floating(_))
+            {
+                *v = bodies[b].particle(k).1;
+            }
+        });
+    }
+
+    /// Drifts the floating bodies over `dt` (their particles follow in
+    /// [`place_bodies`](Self::place_bodies)).
+    fn drift_bodies(&mut self, dt: f64) {
+        for body in &mut self.bodies {
+            if let crate::bodies::BodyKind::Floating(rigid) = &mut body.kind {
+                rigid.drift(dt);
+            }
         }
     }
 

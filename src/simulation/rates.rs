@@ -314,7 +314,7 @@ fn rates<K: Kernel, const D: usize>(sim: &mut Simulation<D>, kernel: K, ranks: &
             let rest = eos.pressure(model.rest_density);
             // A moving wall's own acceleration enters as −a_w (Adami et al. 2012, eq. 27).
             let a_w = crate::bodies::owner_of(bodies, id[i])
-                .map_or(Vector::zeros(), |(b, _)| b.pose.acceleration_at(position[i]));
+                .map_or(Vector::zeros(), |(b, _)| bodies[b].wall_acceleration_at(position[i]));
             let p_w = sums.finish(g - a_w).unwrap_or(rest);
             // A wall pushes, it does not pull: below the rest pressure the fluid
             // leaves the wall (see `adami2012::no_suction`).
@@ -369,75 +369,130 @@ fn rates<K: Kernel, const D: usize>(sim: &mut Simulation<D>, kernel: K, ranks: &
         sim.xsph.iter_mut().for_each(|x| *x = Vector::zeros());
         sim.concentration_gradient.iter_mut().for_each(|x| *x = Vector::zeros());
         sim.timings.forces += start.elapsed().as_secs_f64();
+        body_loads(sim, kernel, ranks);
         return;
     }
-    let spiky = ScaledKernel::<Spiky, D>::new(Spiky, model.support_radius);
-    let viscosity_kernel = ScaledKernel::<ViscosityKernel, D>::new(ViscosityKernel, model.support_radius);
-    let h = model.smoothing_length;
-    let (p, lists, wall) = (&sim.particles, &sim.lists, &sim.wall);
-    let (position, velocity, rho, pressure, mass) = (&p.position, &p.velocity, &p.density, &p.pressure, &p.mass);
-    let (sound, wall_normal, wall_depth) = (&sim.sound_speed, &sim.wall_normal, &sim.wall_depth);
-    let closest = 0.5 * model.spacing;
-    let regulariser = morris1997::regulariser(kernel, h);
     let shifting = model.shifting > 0.0;
-    sim.acceleration
-        .par_iter_mut()
-        .zip(&mut sim.xsph)
-        .zip(&mut sim.concentration_gradient)
-        .enumerate()
-        .with_min_len(64)
-        .for_each(|(i, ((a, xs), gc))| {
+    let mut acceleration = std::mem::take(&mut sim.acceleration);
+    let mut smoothing = std::mem::take(&mut sim.xsph);
+    let mut gradient = std::mem::take(&mut sim.concentration_gradient);
+    let pairs = ReferencePairs::new(sim, kernel);
+    let (lists, wall) = (&sim.lists, &sim.wall);
+    acceleration.par_iter_mut().zip(&mut smoothing).zip(&mut gradient).enumerate().with_min_len(64).for_each(
+        |(i, ((a, xs), gc))| {
             *a = Vector::zeros();
             *xs = Vector::zeros();
             *gc = Vector::zeros();
             if wall[i] {
                 return;
             }
-            let (x_i, v_i) = (position[i], velocity[i]);
             let (mut acc, mut smooth, mut grad_c) = (Vector::<D>::zeros(), Vector::<D>::zeros(), Vector::<D>::zeros());
             for &j in lists.neighbours(i) {
                 let j = j as usize;
-                let r_ij = domain.separation(x_i, position[j]);
-                let r = r_ij.norm();
-                let grad_w = w.gradient(r_ij, r);
-                let wall_j = wall[j];
-                let mut pair = Pair {
-                    r_ij,
-                    r,
-                    grad_w,
-                    w: 0.0,
-                    v_ij: v_i - velocity[j],
-                    m_j: mass[j],
-                    rho_i: rho[i],
-                    rho_j: rho[j],
-                    p_i: pressure[i],
-                    p_j: pressure[j],
-                    c_i: sound[i],
-                    c_j: sound[j],
-                };
-                acc += model.pressure.acceleration(&pair, || spiky.gradient(r_ij, r));
+                let (pair_acceleration, mut pair) = pairs.acceleration(i, j);
+                acc += pair_acceleration;
                 if shifting {
                     grad_c += lind2012::concentration_gradient(&pair);
                 }
-                if model.xsph > 0.0 && !wall_j {
-                    pair.w = w.w(r);
+                if model.xsph > 0.0 && !wall[j] {
+                    pair.w = pairs.w.w(pair.r);
                     smooth += xsph::correction(&pair, model.xsph);
                 }
-                if wall_j {
-                    if !model.no_slip {
-                        continue;
-                    }
-                    // No-slip wall: the fluid's velocity relative to the wall continued through the face.
-                    let fluid_distance = r_ij.dot(wall_normal[j]) - wall_depth[j];
-                    pair.v_ij =
-                        (v_i - velocity[j]) * morris1997::no_slip_factor(wall_depth[j], fluid_distance, closest);
-                }
-                acc += model.viscosity.acceleration(&pair, h, regulariser, || viscosity_kernel.laplacian(r));
             }
             *a = acc + gravity::acceleration(model.gravity);
             *xs = smooth;
             *gc = grad_c;
-        });
+        },
+    );
+    (sim.acceleration, sim.xsph, sim.concentration_gradient) = (acceleration, smoothing, gradient);
+    sim.timings.forces += start.elapsed().as_secs_f64();
+    body_loads(sim, kernel, ranks);
+}
+
+/// The reference pair terms of the momentum equation: the pressure and
+/// viscous acceleration of fluid particle `i` from neighbour `j`, over the
+/// current state (what the fast loops compute in lanes).
+struct ReferencePairs<'a, K: Kernel, const D: usize> {
+    model: &'a Model<D>,
+    domain: crate::domain::Domain<D>,
+    w: ScaledKernel<K, D>,
+    spiky: ScaledKernel<Spiky, D>,
+    viscosity_kernel: ScaledKernel<ViscosityKernel, D>,
+    regulariser: f64,
+    p: &'a Particles<D>,
+    wall: &'a [bool],
+    sound: &'a [f64],
+    wall_normal: &'a [Vector<D>],
+    wall_depth: &'a [f64],
+}
+
+impl<'a, K: Kernel, const D: usize> ReferencePairs<'a, K, D> {
+    fn new(sim: &'a Simulation<D>, kernel: K) -> Self {
+        let model = &sim.model;
+        Self {
+            model,
+            domain: sim.domain,
+            w: model.scaled_kernel(kernel),
+            spiky: ScaledKernel::new(Spiky, model.support_radius),
+            viscosity_kernel: ScaledKernel::new(ViscosityKernel, model.support_radius),
+            regulariser: morris1997::regulariser(kernel, model.smoothing_length),
+            p: &sim.particles,
+            wall: &sim.wall,
+            sound: &sim.sound_speed,
+            wall_normal: &sim.wall_normal,
+            wall_depth: &sim.wall_depth,
+        }
+    }
+
+    /// The acceleration of `i` from `j` and the pair it came from.
+    #[inline]
+    fn acceleration(&self, i: usize, j: usize) -> (Vector<D>, Pair<D>) {
+        let (p, model) = (self.p, self.model);
+        let r_ij = self.domain.separation(p.position[i], p.position[j]);
+        let r = r_ij.norm();
+        let pair = Pair {
+            r_ij,
+            r,
+            grad_w: self.w.gradient(r_ij, r),
+            w: 0.0,
+            v_ij: p.velocity[i] - p.velocity[j],
+            m_j: p.mass[j],
+            rho_i: p.density[i],
+            rho_j: p.density[j],
+            p_i: p.pressure[i],
+            p_j: p.pressure[j],
+            c_i: self.sound[i],
+            c_j: self.sound[j],
+        };
+        let mut acc = model.pressure.acceleration(&pair, || self.spiky.gradient(r_ij, r));
+        let h = model.smoothing_length;
+        if !self.wall[j] {
+            acc += model.viscosity.acceleration(&pair, h, self.regulariser, || self.viscosity_kernel.laplacian(r));
+            return (acc, pair);
+        }
+        if model.no_slip {
+            // No-slip wall: the fluid's velocity relative to the wall continued through the face.
+            let fluid_distance = r_ij.dot(self.wall_normal[j]) - self.wall_depth[j];
+            let mut viscous = pair;
+            viscous.v_ij =
+                pair.v_ij * morris1997::no_slip_factor(self.wall_depth[j], fluid_distance, 0.5 * model.spacing);
+            acc += model.viscosity.acceleration(&viscous, h, self.regulariser, || self.viscosity_kernel.laplacian(r));
+        }
+        (acc, pair)
+    }
+}
+
+/// The fluid's loads on the bodies from the reference pair terms.
+fn body_loads<K: Kernel, const D: usize>(sim: &mut Simulation<D>, kernel: K, ranks: &mut dyn Ranks<D>) {
+    if sim.bodies.is_empty() {
+        return;
+    }
+    let start = Instant::now();
+    let pairs = ReferencePairs::new(sim, kernel);
+    let loads = super::loads::sum_loads(sim, ranks, |i, j| pairs.acceleration(i, j).0);
+    for (body, load) in sim.bodies.iter_mut().zip(loads) {
+        body.load = load;
+    }
     sim.timings.forces += start.elapsed().as_secs_f64();
 }
 

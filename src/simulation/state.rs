@@ -18,6 +18,11 @@ fn unflatten<const D: usize>(v: &[f64]) -> Vec<Vector<D>> {
 const VECTORS: [&str; 5] = ["position", "velocity", "acceleration", "xsph", "concentration_gradient"];
 /// The per-particle scalar fields of a checkpoint, by name.
 const SCALARS: [&str; 4] = ["mass", "density", "pressure", "density_rate"];
+/// The floating bodies' states, `2D + 7` values each (centre, quaternion,
+/// velocity, angular velocity), in the order of the scene's walls.
+const FLOATING: &str = "floating_bodies";
+/// The fluid's force and torque on each body at the state (`D + 3` values each).
+const LOADS: &str = "body_loads";
 /// The incompressible solvers' warm starts, which their checkpoints carry.
 const SOLVER_SCALARS: [&str; 2] = ["pressure_stiffness", "divergence_stiffness"];
 
@@ -34,6 +39,14 @@ impl<const D: usize> Simulation<D> {
         if self.model.solver.is_incompressible() {
             let warm = [&self.pressure_stiffness, &self.divergence_stiffness];
             fields.extend(SOLVER_SCALARS.iter().zip(warm).map(|(name, v)| (name.to_string(), v.clone())));
+        }
+        let floating: Vec<f64> = self.floating().flat_map(floating_state).collect();
+        if !floating.is_empty() {
+            fields.push((FLOATING.to_string(), floating));
+        }
+        if !self.bodies.is_empty() {
+            let loads = self.bodies.iter().flat_map(|b| b.load.force.0.into_iter().chain(b.load.torque)).collect();
+            fields.push((LOADS.to_string(), loads));
         }
         RunState {
             dimension: D,
@@ -91,6 +104,40 @@ impl<const D: usize> Simulation<D> {
         sim.step = state.step;
         sim.dt = state.dt;
         sim.rates_current = state.rates_current;
+        let floating = state.field(FLOATING).unwrap_or_default();
+        let width = 2 * D + 7;
+        let count = sim.floating().count();
+        if floating.len() != count * width || floating.iter().any(|v| !v.is_finite()) {
+            return Err(BuildError::Checkpoint(format!(
+                "its floating bodies' state has {} finite values of {}, the scene's {count} floating bodies {}",
+                floating.iter().filter(|v| v.is_finite()).count(),
+                floating.len(),
+                count * width
+            )));
+        }
+        for (rigid, values) in sim.floating_mut().zip(floating.chunks_exact(width)) {
+            rigid.centre = Vector::from_fn(|k| values[k]);
+            rigid.orientation = crate::bodies::quaternion::Quaternion(std::array::from_fn(|k| values[D + k]));
+            rigid.velocity = Vector::from_fn(|k| values[D + 4 + k]);
+            rigid.angular_velocity = std::array::from_fn(|k| values[2 * D + 4 + k]);
+        }
+        let loads = state.field(LOADS).unwrap_or_default();
+        let width = D + 3;
+        if !loads.is_empty() || state.rates_current {
+            if loads.len() != sim.bodies.len() * width || loads.iter().any(|v| !v.is_finite()) {
+                return Err(BuildError::Checkpoint(format!(
+                    "its bodies' loads are {} values, {} finite, for the scene's {} bodies ({} values)",
+                    loads.len(),
+                    loads.iter().filter(|v| v.is_finite()).count(),
+                    sim.bodies.len(),
+                    sim.bodies.len() * width
+                )));
+            }
+            for (body, values) in sim.bodies.iter_mut().zip(loads.chunks_exact(width)) {
+                body.load.force = Vector::from_fn(|k| values[k]);
+                body.load.torque = std::array::from_fn(|k| values[D + k]);
+            }
+        }
         // The moving walls at the state's time (the places it holds) with their normals.
         sim.place_bodies(sim.time).map_err(|e| BuildError::Checkpoint(e.to_string()))?;
         sim.rates_of_state(&mut super::OneRank).map_err(|e| BuildError::Checkpoint(e.to_string()))?;
@@ -109,6 +156,15 @@ impl<const D: usize> Simulation<D> {
             Ok(())
         }
     }
+}
+
+/// A floating body's state as the checkpoint holds it.
+fn floating_state<const D: usize>(rigid: &crate::bodies::Rigid<D>) -> Vec<f64> {
+    let mut v = rigid.centre.0.to_vec();
+    v.extend(rigid.orientation.0);
+    v.extend(rigid.velocity.0);
+    v.extend(rigid.angular_velocity);
+    v
 }
 
 /// Refuses a checkpoint whose contents do not fit `fresh`, the scene's initial state.

@@ -352,3 +352,45 @@ fn the_filled_lattice_is_the_lattice_classified_point_by_point() {
         assert_eq!(volume_points(&mesh, &lattice), expected, "{}", mesh.source_name);
     }
 }
+
+#[test]
+fn mass_properties_of_a_cube_a_sphere_a_torus_and_a_polygon_are_exact() {
+    use crate::geometry::MassProperties;
+    // A cube [0,1]³ moved to [2,3]×[0,1]×[0,1]: V = 1, centre (2.5, .5, .5), I = 1/6 on the diagonal.
+    let (v, f) = cube();
+    let moved: Vec<Vector<3>> = v.iter().map(|x| *x + v3(2.0, 0.0, 0.0)).collect();
+    let props = MassProperties::of_mesh(&Mesh::new("cube", moved, f).unwrap());
+    assert!((props.volume - 1.0).abs() < 1e-14);
+    assert!((props.centre - v3(2.5, 0.5, 0.5)).norm() < 1e-14, "{:?}", props.centre);
+    for i in 0..3 {
+        for j in 0..3 {
+            let expected = if i == j { 1.0 / 6.0 } else { 0.0 };
+            assert!((props.inertia_per_density[i][j] - expected).abs() < 1e-14, "{i}{j}: {props:?}");
+        }
+    }
+    // The box formula agrees.
+    let boxed = MassProperties::of_box(v3(2.0, 0.0, 0.0), v3(3.0, 1.0, 1.0));
+    assert!((boxed.inertia_per_density[1][1] - 1.0 / 6.0).abs() < 1e-15 && boxed.volume == 1.0);
+    // A unit sphere: I = 2/5 M R², within its faceting (the volume's 1%).
+    let sphere = MassProperties::of_mesh(&icosphere(3));
+    assert!(sphere.centre.norm() < 1e-12);
+    let expected = 0.4 * sphere.volume;
+    for k in 0..3 {
+        let i = sphere.inertia_per_density[k][k];
+        assert!((i - expected).abs() / expected < 0.01, "sphere I_{k}{k} = {i}, 2/5 V = {expected}");
+    }
+    // A torus (R = 1, a = 0.4) about its axis z: V (R² + 3a²/4); across: V (R²/2 + 5a²/8).
+    let ring = MassProperties::of_mesh(&torus(1.0, 0.4, 64, 32));
+    let (axial, across) = (ring.volume * (1.0 + 0.75 * 0.16), ring.volume * (0.5 + 0.625 * 0.16));
+    assert!((ring.inertia_per_density[2][2] - axial).abs() / axial < 0.005, "{:?}", ring.inertia_per_density);
+    assert!((ring.inertia_per_density[0][0] - across).abs() / across < 0.005, "{:?}", ring.inertia_per_density);
+    // A 2 × 1 rectangle about its centre: I_zz = A (a² + b²)/12 = 2·5/12.
+    let rectangle =
+        Mesh::<2>::polygon("rectangle", [[1.0, 1.0], [3.0, 1.0], [3.0, 2.0], [1.0, 2.0]].map(Vector::new).to_vec())
+            .unwrap();
+    let r = MassProperties::of_mesh(&rectangle);
+    assert!((r.volume - 2.0).abs() < 1e-14 && (r.centre - Vector::new([2.0, 1.5])).norm() < 1e-14);
+    assert!((r.inertia_per_density[2][2] - 10.0 / 12.0).abs() < 1e-14, "{r:?}");
+    let b = MassProperties::of_box(Vector::new([1.0, 1.0]), Vector::new([3.0, 2.0]));
+    assert!((b.inertia_per_density[2][2] - 10.0 / 12.0).abs() < 1e-15);
+}

@@ -495,6 +495,7 @@ impl<const D: usize> Simulation<D> {
         let dt = ranks.agree(dt)?;
         // The ghosts of the rates come back, with their owners' warm starts.
         ranks.attach_ghosts(self, false);
+        let viscous_loads = self.viscous_loads(kernel, ranks);
         let method = self.model.solver;
         let settings = self.model.solve;
         self.solve_stats.divergence_iterations = 0;
@@ -516,7 +517,16 @@ impl<const D: usize> Simulation<D> {
         self.timings.integrate += start.elapsed().as_secs_f64();
         let start = Instant::now();
         let (iterations, error) = self.solve(kernel, dt, Target::Density, iteration(method), settings, ranks);
+        let pressure_loads = self.pressure_loads(kernel, ranks);
         ranks.detach_ghosts(self);
+        for ((body, viscous), pressure) in self.bodies.iter_mut().zip(viscous_loads).zip(pressure_loads) {
+            body.load = crate::bodies::Load {
+                force: viscous.force + pressure.force,
+                torque: std::array::from_fn(|k| viscous.torque[k] + pressure.torque[k]),
+            };
+        }
+        // The floating bodies move by the load of the step's pressure (symplectic Euler, as the fluid).
+        self.kick_bodies(dt);
         let stats = &mut self.solve_stats;
         stats.pressure_iterations = iterations;
         stats.density_error = error;
@@ -526,6 +536,7 @@ impl<const D: usize> Simulation<D> {
         self.timings.pressure_solve += start.elapsed().as_secs_f64();
         let start = Instant::now();
         let report = self.drift(dt);
+        self.drift_bodies(dt);
         ranks.agree(self.place_bodies(self.time + dt))?;
         self.damp(dt);
         self.time += dt;
@@ -545,6 +556,54 @@ impl<const D: usize> Simulation<D> {
             self.incompressible_rates()?;
         }
         Ok(report)
+    }
+
+    /// The passes' inputs from the state and the last [`fill_inputs`](Self::fill_inputs).
+    fn pass_inputs(&self) -> PassInputs<'_, D> {
+        let s = &self.incompressible;
+        PassInputs {
+            position: &self.particles.position,
+            velocity: &s.velocity,
+            volume: &s.volume,
+            fluid: &s.fluid,
+            wall_normal: &self.wall_normal,
+            wall_depth: &self.wall_depth,
+        }
+    }
+
+    /// The viscous part of the bodies' loads, at the velocities of the step's
+    /// start (those of the first pass).
+    fn viscous_loads<K: Kernel>(&mut self, kernel: K, ranks: &mut dyn Ranks<D>) -> Vec<crate::bodies::Load<D>> {
+        if self.bodies.is_empty() {
+            return Vec::new();
+        }
+        self.fill_inputs();
+        let model = self.pass_model(kernel);
+        let inputs = self.pass_inputs();
+        super::loads::sum_loads(self, ranks, |i, j| passes::viscous(&model, i, &[j as u32], &inputs))
+    }
+
+    /// The pressure part of the bodies' loads: the solves' pressure terms
+    /// between the fluid and the bodies' particles (with DFSPH, those of the
+    /// divergence solve too, whose impulse the fluid also took).
+    fn pressure_loads<K: Kernel>(&mut self, kernel: K, ranks: &mut dyn Ranks<D>) -> Vec<crate::bodies::Load<D>> {
+        if self.bodies.is_empty() {
+            return Vec::new();
+        }
+        let density_model = self.pass_model(kernel);
+        let mut divergence_model = self.pass_model(kernel);
+        divergence_model.gravity = Vector::zeros();
+        let dfsph = self.model.solver == SolverMethod::Dfsph;
+        let inputs = self.pass_inputs();
+        let (k, k_divergence) = (&self.pressure_stiffness, &self.divergence_stiffness);
+        super::loads::sum_loads(self, ranks, |i, j| {
+            let pair = [j as u32];
+            let mut a = passes::pressure(&density_model, i, &pair, &inputs, k, Vector::zeros(), 1.0);
+            if dfsph {
+                a += passes::pressure(&divergence_model, i, &pair, &inputs, k_divergence, Vector::zeros(), 1.0);
+            }
+            a
+        })
     }
 
     /// The Jacobi relaxation of `how` for this scene: the method's, or less

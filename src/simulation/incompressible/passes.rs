@@ -91,16 +91,13 @@ pub(crate) fn first<K: Kernel, const D: usize>(
     mut row: PairRowMut<D>,
 ) -> First<D> {
     let (x_i, v_i, v_own) = (x.position[i], x.velocity[i], x.volume[i]);
-    let h = m.h;
-    let eta2 = 0.01 * h * h;
     let (mut rho, mut q, mut div) = ([0.0f64; LANES], [0.0f64; LANES], [0.0f64; LANES]);
     // Σ V∇W over fluid and over walls, per lane.
     let (mut grad_fluid, mut grad_wall) = ([[0.0f64; LANES]; D], [[0.0f64; LANES]; D]);
     let mut acc = [[0.0f64; LANES]; D];
     let (mut d, mut r2, mut g) = ([[0.0; LANES]; D], [0.0; LANES], [0.0; LANES]);
-    let (mut vol, mut fluid, mut depth) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
-    let (mut v, mut normal) = ([[0.0; LANES]; D], [[0.0; LANES]; D]);
-    let inv_rho2 = 1.0 / (m.rest_density * m.rest_density);
+    let (mut vol, mut fluid) = ([0.0; LANES], [0.0; LANES]);
+    let mut v = [[0.0; LANES]; D];
     for (number, group) in neighbours.chunks(LANES).enumerate() {
         geometry(&m.kernel, &m.domain, x_i, group, x.position, &mut d, &mut r2, &mut g);
         gather(x.volume, group, &mut vol);
@@ -129,50 +126,7 @@ pub(crate) fn first<K: Kernel, const D: usize>(
                 grad_wall[k][l] += (1.0 - fluid[l]) * grad;
             }
         }
-        // Viscosity, with ρ_i = ρ_j = ρ₀ (m_j/(ρ_i ρ_j) = V_j/ρ₀).
-        let weight: [f64; LANES] = std::array::from_fn(|l| if m.no_slip { 1.0 } else { fluid[l] });
-        let mut beta = [1.0; LANES];
-        if m.no_slip {
-            gather_vector(x.wall_normal, group, &mut normal);
-            gather(x.wall_depth, group, &mut depth);
-            for l in 0..LANES {
-                let mut along = 0.0;
-                for k in 0..D {
-                    along += d[k][l] * normal[k][l];
-                }
-                beta[l] = 1.0 + depth[l] / (along - depth[l]).max(m.closest_wall);
-            }
-        }
-        let mut vr_visc = [0.0; LANES];
-        for k in 0..D {
-            for l in 0..LANES {
-                vr_visc[l] += beta[l] * (v_i[k] - v[k][l]) * d[k][l];
-            }
-        }
-        let (mut radial, mut along) = ([0.0; LANES], [0.0; LANES]);
-        match m.viscosity {
-            LaneViscosity::None => {}
-            LaneViscosity::Artificial(alpha, beta2) => {
-                for l in 0..LANES {
-                    let mu = h * vr_visc[l] / (r2[l] + eta2);
-                    let pi = (-alpha * m.sound_speed * mu + beta2 * mu * mu) / m.rest_density;
-                    let approaching = if vr_visc[l] < 0.0 { weight[l] } else { 0.0 };
-                    radial[l] = -vol[l] * m.rest_density * pi * g[l] * approaching;
-                }
-            }
-            LaneViscosity::Morris(mu) => {
-                let eta = m.morris_regulariser;
-                for l in 0..LANES {
-                    let factor = if eta == 0.0 { 1.0 } else { r2[l] / (r2[l] + eta) };
-                    along[l] = vol[l] * m.rest_density * 2.0 * mu * g[l] * factor * inv_rho2 * weight[l];
-                }
-            }
-        }
-        for k in 0..D {
-            for l in 0..LANES {
-                acc[k][l] += d[k][l] * radial[l] + beta[l] * (v_i[k] - v[k][l]) * along[l];
-            }
-        }
+        viscous_group(m, v_i, group, x, &d, &r2, &g, &vol, &fluid, &v, &mut acc);
     }
     let grad_f = Vector::<D>::from_fn(|k| reduce(&grad_fluid[k]));
     let grad_w = Vector::<D>::from_fn(|k| reduce(&grad_wall[k]));
@@ -189,9 +143,103 @@ pub(crate) fn first<K: Kernel, const D: usize>(
     }
 }
 
+/// The viscous acceleration of fluid particle `i` from one group of
+/// neighbours (their geometry, volumes, fluid flags and velocities
+/// gathered), added to `acc` lane by lane: Morris et al. (1997) or the
+/// artificial viscosity with `ρ_i = ρ_j = ρ₀`, the wall's velocity
+/// continued through its face for no-slip walls.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn viscous_group<K: Kernel, const D: usize>(
+    m: &PassModel<K, D>,
+    v_i: Vector<D>,
+    group: &[u32],
+    x: &PassInputs<D>,
+    d: &[[f64; LANES]; D],
+    r2: &[f64; LANES],
+    g: &[f64; LANES],
+    vol: &[f64; LANES],
+    fluid: &[f64; LANES],
+    v: &[[f64; LANES]; D],
+    acc: &mut [[f64; LANES]; D],
+) {
+    let h = m.h;
+    let eta2 = 0.01 * h * h;
+    let inv_rho2 = 1.0 / (m.rest_density * m.rest_density);
+    let (mut normal, mut depth) = ([[0.0; LANES]; D], [0.0; LANES]);
+    // Viscosity, with ρ_i = ρ_j = ρ₀ (m_j/(ρ_i ρ_j) = V_j/ρ₀).
+    let weight: [f64; LANES] = std::array::from_fn(|l| if m.no_slip { 1.0 } else { fluid[l] });
+    let mut beta = [1.0; LANES];
+    if m.no_slip {
+        gather_vector(x.wall_normal, group, &mut normal);
+        gather(x.wall_depth, group, &mut depth);
+        for l in 0..LANES {
+            let mut along = 0.0;
+            for k in 0..D {
+                along += d[k][l] * normal[k][l];
+            }
+            beta[l] = 1.0 + depth[l] / (along - depth[l]).max(m.closest_wall);
+        }
+    }
+    let mut vr_visc = [0.0; LANES];
+    for k in 0..D {
+        for l in 0..LANES {
+            vr_visc[l] += beta[l] * (v_i[k] - v[k][l]) * d[k][l];
+        }
+    }
+    let (mut radial, mut along) = ([0.0; LANES], [0.0; LANES]);
+    match m.viscosity {
+        LaneViscosity::None => {}
+        LaneViscosity::Artificial(alpha, beta2) => {
+            for l in 0..LANES {
+                let mu = h * vr_visc[l] / (r2[l] + eta2);
+                let pi = (-alpha * m.sound_speed * mu + beta2 * mu * mu) / m.rest_density;
+                let approaching = if vr_visc[l] < 0.0 { weight[l] } else { 0.0 };
+                radial[l] = -vol[l] * m.rest_density * pi * g[l] * approaching;
+            }
+        }
+        LaneViscosity::Morris(mu) => {
+            let eta = m.morris_regulariser;
+            for l in 0..LANES {
+                let factor = if eta == 0.0 { 1.0 } else { r2[l] / (r2[l] + eta) };
+                along[l] = vol[l] * m.rest_density * 2.0 * mu * g[l] * factor * inv_rho2 * weight[l];
+            }
+        }
+    }
+    for k in 0..D {
+        for l in 0..LANES {
+            acc[k][l] += d[k][l] * radial[l] + beta[l] * (v_i[k] - v[k][l]) * along[l];
+        }
+    }
+}
+
+/// The viscous acceleration of fluid particle `i` from `neighbours` (what
+/// [`first`] finds over all of them): the fluid's viscous force on a body
+/// from the body's particles.
+#[inline(always)]
+pub(crate) fn viscous<K: Kernel, const D: usize>(
+    m: &PassModel<K, D>,
+    i: usize,
+    neighbours: &[u32],
+    x: &PassInputs<D>,
+) -> Vector<D> {
+    let (x_i, v_i) = (x.position[i], x.velocity[i]);
+    let mut acc = [[0.0f64; LANES]; D];
+    let (mut d, mut r2, mut g) = ([[0.0; LANES]; D], [0.0; LANES], [0.0; LANES]);
+    let (mut vol, mut fluid, mut v) = ([0.0; LANES], [0.0; LANES], [[0.0; LANES]; D]);
+    for group in neighbours.chunks(LANES) {
+        geometry(&m.kernel, &m.domain, x_i, group, x.position, &mut d, &mut r2, &mut g);
+        gather(x.volume, group, &mut vol);
+        gather(x.fluid, group, &mut fluid);
+        gather_vector(x.velocity, group, &mut v);
+        viscous_group(m, v_i, group, x, &d, &r2, &g, &vol, &fluid, &v, &mut acc);
+    }
+    Vector::from_fn(|k| reduce(&acc[k]))
+}
+
 /// `base_i + dt a_i` with the pressure acceleration of the field `k`: the
-/// reference for [`pressure_from_table`].
-#[cfg(test)]
+/// reference for [`pressure_from_table`], and the fluid's pressure force on
+/// a body from the body's particles.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn pressure<K: Kernel, const D: usize>(

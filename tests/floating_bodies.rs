@@ -1,0 +1,281 @@
+//! Bodies and their loads: the fluid's force on a body against the fluid's
+//! own momentum change (Newton's third law, to round-off), Archimedes' force
+//! on a body at rest, and a floating box against Archimedes' draft; the same
+//! bits on any number of ranks and across a restart.
+
+use sph::bodies::BodyKind;
+use sph::math::Vector;
+use sph::simulation::Simulation;
+
+mod common;
+
+use common::{built_in, parse, run_to};
+
+/// A unit cube `[0, 1]³` as an OBJ text.
+const CUBE_OBJ: &str = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 0 0 1\nv 1 0 1\nv 0 1 1\nv 1 1 1\n\
+f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n";
+
+/// A free block of fluid `[0, 1]^D` at rest density, with random
+/// velocities, around a square body (a polygon in 2D, a cube mesh in 3D)
+/// of side 0.3, floating with WCSPH and held still with the incompressible
+/// solvers (which float no bodies), no gravity, no other walls, artificial
+/// viscosity (central pair forces, so the torques balance too).
+fn stirred_box<const D: usize>(method: &str, cube: &std::path::Path) -> Simulation<D> {
+    let body = if D == 2 {
+        "points = [[0.35, 0.35], [0.65, 0.35], [0.65, 0.65], [0.35, 0.65]]".to_string()
+    } else {
+        format!("file = {:?}, scale = 0.3, translate = [0.35, 0.35, 0.35]", cube.display().to_string())
+    };
+    let axes = |v: f64| vec![v; D].iter().map(|x| format!("{x}")).collect::<Vec<_>>().join(", ");
+    let text = format!(
+        r#"
+        dimension = {D}
+        end_time = 1.0
+        [particles]
+        spacing = {dx}
+        [domain]
+        min = [{below}]
+        max = [{above}]
+        [[fluid]]
+        min = [{zero}]
+        max = [{one}]
+        [[wall]]
+        name = "body"
+        mesh = {{ {body} }}
+        {floating}
+        [equation_of_state]
+        type = "tait"
+        sound_speed = 10.0
+        [viscosity]
+        type = "artificial"
+        alpha = 0.5
+        [solver]
+        method = "{method}"
+        "#,
+        dx = if D == 2 { 0.04 } else { 0.05 },
+        zero = axes(0.0),
+        one = axes(1.0),
+        below = axes(-0.5),
+        above = axes(1.5),
+        floating = if method == "wcsph" { "floating = { density = 700.0 }" } else { "" },
+    );
+    let mut sim = Simulation::<D>::from_scene(&parse(&text)).unwrap();
+    // Reproducible pseudo-random velocities of 0.1 m/s.
+    let mut state = 12345u64;
+    let mut random = || {
+        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    for i in 0..sim.particles.len() {
+        if !sim.wall[i] {
+            sim.particles.velocity[i] = Vector::from_fn(|_| 0.2 * random());
+        }
+    }
+    sim
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+
+fn to3<const D: usize>(v: Vector<D>) -> [f64; 3] {
+    std::array::from_fn(|k| if k < D { v[k] } else { 0.0 })
+}
+
+/// Newton's third law between the fluid and a body: over a step, the
+/// fluid's momentum change is the body's load times the step, opposite, and
+/// the same for the angular momentum about the body's centre (with no
+/// gravity and fluid-fluid forces that cancel in pairs). Returns the largest
+/// imbalance relative to the load's size.
+fn imbalance<const D: usize>(method: &str, cube: &std::path::Path) -> f64 {
+    let mut sim = stirred_box::<D>(method, cube);
+    // A first step for the rates (WCSPH kicks with those of the state); steps
+    // of 5 ms (an incompressible step's limit would be a tenth of a second).
+    sim.step(0.005).unwrap();
+    let before = sim.particles.velocity.clone();
+    sim.step(0.01).unwrap();
+    let dt = sim.dt;
+    let body = &sim.bodies[0];
+    assert_eq!(matches!(body.kind, BodyKind::Floating(_)), method == "wcsph");
+    let p = &sim.particles;
+    let fluid: Vec<usize> = (0..p.len()).filter(|&i| !sim.wall[i]).collect();
+    // WCSPH: the rates the second half-kick used are those the load came from;
+    // for the incompressible solvers the step's velocity change is the impulse.
+    let incompressible = method != "wcsph";
+    let change = |i: usize| -> Vector<D> {
+        if incompressible { (p.velocity[i] - before[i]) * (p.mass[i] / dt) } else { sim.acceleration[i] * p.mass[i] }
+    };
+    // The incompressible step's load is of the positions before the drift.
+    let centre = if incompressible { body.centre() - body.frame().velocity * dt } else { body.centre() };
+    let force: Vector<D> = fluid.iter().map(|&i| change(i)).sum();
+    let size = body.load.force.norm();
+    assert!(size > 0.0, "{method}: no load on the body");
+    let force_error = (force + body.load.force).norm() / size;
+    let positions: Vec<Vector<D>> = if incompressible {
+        fluid.iter().map(|&i| p.position[i] - p.velocity[i] * dt).collect()
+    } else {
+        fluid.iter().map(|&i| p.position[i]).collect()
+    };
+    let mut torque = [0.0; 3];
+    for (&i, x) in fluid.iter().zip(&positions) {
+        let t = cross(to3(*x - centre), to3(change(i)));
+        (0..3).for_each(|k| torque[k] += t[k]);
+    }
+    let torque_size = body.load.torque.iter().map(|t| t * t).sum::<f64>().sqrt().max(size * 0.3);
+    let torque_error = (0..3).map(|k| (torque[k] + body.load.torque[k]).powi(2)).sum::<f64>().sqrt() / torque_size;
+    println!(
+        "{method} {D}D: force {:?}, imbalance {force_error:.2e}, torque imbalance {torque_error:.2e}",
+        body.load.force.0
+    );
+    force_error.max(torque_error)
+}
+
+/// The body's load is the reaction to what its particles do to the fluid:
+/// to round-off with WCSPH (the reference pair terms against the fast
+/// loops), to the pair table's single precision with DFSPH.
+#[test]
+fn a_body_takes_what_the_fluid_gives_to_round_off() {
+    let dir = tempfile::tempdir().unwrap();
+    let cube = dir.path().join("cube.obj");
+    std::fs::write(&cube, CUBE_OBJ).unwrap();
+    assert!(imbalance::<2>("wcsph", &cube) < 1e-9);
+    assert!(imbalance::<3>("wcsph", &cube) < 1e-9);
+    assert!(imbalance::<2>("dfsph", &cube) < 1e-5);
+}
+
+/// Archimedes on a body at rest in 3D: a box (the shipped SPHERIC obstacle
+/// mesh, 0.161 × 0.403 × 0.161 m, 8 × 20 × 8 lattice points at dx = 0.02 m,
+/// placed half a spacing's play from the lattice on each side) held under
+/// water at rest takes the weight of the water it displaces, upwards: within
+/// 5% with WCSPH (the Adami wall pressure). With DFSPH the wall pressure
+/// mirrors each fluid particle's and the force is 10.6% short at this
+/// spacing: the bound checks it stays there.
+#[test]
+fn a_body_at_rest_under_water_takes_the_weight_of_the_water_it_displaces() {
+    for method in ["wcsph", "dfsph"] {
+        let text = format!(
+            r#"
+            dimension = 3
+            end_time = 0.3
+            gravity = [0.0, 0.0, -9.81]
+            [particles]
+            spacing = 0.02
+            [domain]
+            min = [-0.06, -0.06, -0.06]
+            max = [0.38, 0.58, 0.5]
+            [[fluid]]
+            min = [0.0, 0.0, 0.0]
+            max = [0.32, 0.52, 0.36]
+            hydrostatic = true
+            [[container]]
+            inner_min = [0.0, 0.0, 0.0]
+            inner_max = [0.32, 0.52, 0.44]
+            open_top = true
+            [[wall]]
+            name = "block"
+            mesh = {{ file = "meshes/spheric-obstacle.obj", translate = [0.0795, 0.0585, 0.0995] }}
+            [equation_of_state]
+            type = "tait"
+            sound_speed = 20.0
+            [density]
+            method = "continuity"
+            diffusion = 0.1
+            [viscosity]
+            type = "artificial"
+            alpha = 0.05
+            [solver]
+            method = "{method}"
+            "#
+        );
+        let scene = parse(&text);
+        let mut sim = Simulation::<3>::from_scene(&scene).unwrap();
+        let (mut sum, mut samples) = (Vector::<3>::zeros(), 0);
+        while sim.time < 0.3 * (1.0 - 1e-12) {
+            sim.step(0.3).unwrap();
+            if sim.time > 0.15 {
+                sum += sim.bodies[0].load.force;
+                samples += 1;
+            }
+        }
+        let force = sum * (1.0 / samples as f64);
+        let archimedes = 1000.0 * 9.81 * 0.161 * 0.403 * 0.161;
+        println!("{method}: mean force {:?} N over 0.15 < t ≤ 0.3 s, Archimedes {archimedes:.2} N", force.0);
+        let bound = if method == "wcsph" { 0.05 } else { 0.12 };
+        assert!((force[2] / archimedes - 1.0).abs() < bound, "{method}: {} N against {archimedes} N", force[2]);
+        assert!(force[0].abs().max(force[1].abs()) < 0.02 * archimedes, "{method}: sideways {:?}", force.0);
+    }
+}
+
+/// The floating box of `floating-box-2d` at a small size (dx = 0.02 m, the
+/// box 10 × 5 particles): over 3 ≤ t ≤ 4 s it floats level (|angle| < 1°),
+/// its mean draft within 5% of Archimedes' 0.05 m (the water risen by the
+/// displaced area over the tank's width), its heave decaying.
+#[test]
+fn a_floating_box_floats_level_at_its_archimedes_draft() {
+    let scene = built_in("floating-box-2d", &[("spacing = 0.01 ", "spacing = 0.02 ")]);
+    let mut sim = Simulation::<2>::from_scene(&scene).unwrap();
+    let mut record = Vec::new();
+    while sim.time < 4.0 * (1.0 - 1e-12) {
+        sim.step(4.0).unwrap();
+        let frame = sim.bodies[0].frame();
+        record.push((sim.time, frame.centre[1], frame.orientation.angle_about_z()));
+    }
+    let window = |from: f64, to: f64| record.iter().filter(move |r| r.0 >= from && r.0 <= to);
+    let heave = |from: f64, to: f64| {
+        let (lo, hi) = window(from, to).fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), r| (l.min(r.1), h.max(r.1)));
+        0.5 * (hi - lo)
+    };
+    let n = window(3.0, 4.0).count() as f64;
+    let mean_y = window(3.0, 4.0).map(|r| r.1).sum::<f64>() / n;
+    // The draft T with the water risen by 0.2 T / 1 m: T = 0.5 + 0.2 T − (y − 0.05).
+    let draft = (0.55 - mean_y) / 0.8;
+    let angle = window(3.0, 4.0).map(|r| r.2.abs()).fold(0.0, f64::max).to_degrees();
+    let (early, late) = (heave(0.5, 1.5), heave(3.0, 4.0));
+    println!("draft {draft:.4} m (Archimedes 0.05 m), |angle| ≤ {angle:.2e}°, heave ±{early:.4} m → ±{late:.4} m");
+    assert!((draft / 0.05 - 1.0).abs() < 0.05, "draft {draft} m");
+    assert!(angle < 1.0, "angle {angle}°");
+    assert!(late < 0.8 * early, "the heave does not decay: ±{early} m then ±{late} m");
+}
+
+/// The floating box on several ranks writes the serial checkpoint and body
+/// record, and a state saved mid-run continues bit for bit; the
+/// incompressible solvers refuse it with the reason.
+#[test]
+fn a_floating_body_has_the_same_bits_on_any_number_of_ranks_and_across_a_restart() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = ["floating-box-2d", "--set", "particles.spacing=0.04", "--end-time", "0.2"];
+    let expected = common::run_into(&dir.path().join("serial"), &args);
+    let mut with_ranks = args.to_vec();
+    with_ranks.extend(["--ranks", "3"]);
+    let found = common::run_into(&dir.path().join("ranks"), &with_ranks);
+    let pick = |files: &[(String, Vec<u8>)], name: &str| files.iter().find(|f| f.0 == name).unwrap().1.clone();
+    for name in ["checkpoint.bin", "bodies.csv"] {
+        assert!(pick(&found, name) == pick(&expected, name), "{name} differs on 3 ranks");
+    }
+    let bodies = String::from_utf8(pick(&expected, "bodies.csv")).unwrap();
+    assert!(bodies.starts_with("t,body,x,y,angle,vx,vy,omega,fx,fy,torque\n"), "{bodies}");
+
+    let scene = built_in("floating-box-2d", &[("spacing = 0.01 ", "spacing = 0.04 ")]);
+    let text = toml::to_string(&scene).unwrap();
+    let end = 0.2;
+    let mut straight = Simulation::<2>::from_scene(&scene).unwrap();
+    run_to(&mut straight, end);
+    let mut first = Simulation::<2>::from_scene(&scene).unwrap();
+    for _ in 0..30 {
+        first.step(end).unwrap();
+    }
+    let mut continued = Simulation::<2>::from_state(&first.to_state(&text, 0, end), &scene).unwrap();
+    run_to(&mut continued, end);
+    assert!(continued.particles == straight.particles, "the continued run differs");
+    assert!(continued.bodies == straight.bodies, "the continued body differs");
+
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_sph"))
+        .args(["run", "floating-box-2d", "--set", "solver.method=dfsph", "--out"])
+        .arg(dir.path().join("refused"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("wall[0].floating") && stderr.contains("wcsph"), "{stderr}");
+    assert!(!dir.path().join("refused").exists(), "a refused run made its folder");
+}
