@@ -102,7 +102,7 @@ fn a_run_writes_frames_series_diagnostics_and_the_front() {
     let mut lines = diagnostics.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "t,dt,kinetic_energy,potential_energy,momentum_x,momentum_y,max_density_error,particles,pressure_iterations,divergence_iterations,mean_density_error"
+        "t,dt,kinetic_energy,potential_energy,momentum_x,momentum_y,max_density_error,particles,pressure_iterations,divergence_iterations,mean_density_error,fluid_mass,inflow,removed"
     );
     assert_eq!(lines.count(), 5);
     // summary.json: exactly the keys of `sph bench run --json`.

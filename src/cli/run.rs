@@ -16,7 +16,7 @@ use sph::plot::{ColourPlot, colour_plot};
 use sph::scene::{BUILT_IN, FrameColour, GasScene, Scene, SceneError, is_gas_scene, load_text, load_text_with};
 use sph::simulation::{Diagnostics, Distributed, Simulation};
 use sph::studies::dam_break::{FloorLayer, FrontTracker, clinging};
-use sph::studies::{hydrostatic, poiseuille, taylor_green};
+use sph::studies::{channel, hydrostatic, poiseuille, taylor_green};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -293,7 +293,7 @@ impl<'a, const D: usize> Output<'a, D> {
     fn new(folder: RunFolder, scene: &'a Scene, sim: &Simulation<D>, keep_until: Option<f64>) -> Self {
         let axes = sph::io::AXES[..D].iter().map(|a| format!("momentum_{a}")).collect::<Vec<_>>().join(",");
         let mut diagnostics = format!(
-            "t,dt,kinetic_energy,potential_energy,{axes},max_density_error,particles,pressure_iterations,divergence_iterations,mean_density_error\n"
+            "t,dt,kinetic_energy,potential_energy,{axes},max_density_error,particles,pressure_iterations,divergence_iterations,mean_density_error,fluid_mass,inflow,removed\n"
         );
         let mut frames = Vec::new();
         let mut front = scene
@@ -397,7 +397,9 @@ impl<'a, const D: usize> Output<'a, D> {
         }
         s.push_str(&format!("{},{},{},", d.fluid_particles, d.pressure_iterations, d.divergence_iterations));
         push_f64(s, d.mean_density_error);
-        s.push('\n');
+        s.push(',');
+        push_f64(s, d.fluid_mass);
+        s.push_str(&format!(",{},{}\n", d.inflow, d.removed));
     }
 
     /// The fluid coloured by speed or pressure over the walls in grey: the
@@ -768,10 +770,15 @@ fn finish<const D: usize>(
     let figures = RunFigures::of(label, sim, steps, sim.time - start_time, wall_time, setup_s);
     let on_ranks =
         if ranks > 1 { format!(" on {ranks} ranks (the time split is the first rank's)") } else { String::new() };
+    let open = if sim.model.open.is_empty() {
+        String::new()
+    } else {
+        format!("; since t = 0, {} came in through the inlets and {} were removed in all", d.inflow, d.removed)
+    };
     let mut summary = format!(
         "finished {label}: t = {:.6} s in {steps} steps, {wall_time:.1} s wall time{on_ranks}, {:.3} µs per fluid particle-step\n\
          time: {}\n\
-         kinetic energy {:.6e} J, {} = {:.4}, {} fluid particles ({removed} removed), frames in {}\n",
+         kinetic energy {:.6e} J, {} = {:.4}, {} fluid particles ({removed} left the domain{open}), frames in {}\n",
         sim.time,
         figures.us_per_particle_step,
         time_split(&sim.timings, incompressible),
@@ -823,12 +830,96 @@ fn finish<const D: usize>(
         summary.push_str(&format!("fluid particles clinging to a wall away from the fluid: {}\n", glued.len()));
     }
     summary.push_str(&analyses(scene, sim, &output.energies));
+    if let Some((text, charts)) = channel_report(scene, sim, &output.diagnostics) {
+        summary.push_str(&text);
+        let png = output.folder.record(&["channel.png"])?;
+        sph::plot::line_charts(&png, &charts, 2)?;
+    }
     summary.push_str(&notes);
     print!("{summary}");
     output.folder.write("summary.txt", &summary)?;
     output.folder.write("summary.json", format!("{}\n", figures.json()))?;
     output.folder.finish(Status::Finished)?;
     Ok(())
+}
+
+/// The channel of `analysis.channel_section`: the final profile across the
+/// first inlet's channel against plane Poiseuille flow, and the fluid's mass
+/// over the run, as summary lines and two charts.
+fn channel_report<const D: usize>(
+    scene: &Scene,
+    sim: &Simulation<D>,
+    diagnostics: &str,
+) -> Option<(String, [sph::plot::LineChart; 2])> {
+    let (section, inlet) = (scene.analysis.channel_section?, sim.model.open.inlets.first()?);
+    let (m, p) = (&sim.model, &sim.particles);
+    // Across the plates: the inlet's narrowest transverse extent.
+    let axis = inlet.axis;
+    let across = (0..D)
+        .filter(|&k| k != axis)
+        .min_by(|&a, &b| (inlet.max[a] - inlet.min[a]).total_cmp(&(inlet.max[b] - inlet.min[b])))
+        .unwrap_or(0);
+    let (low, width) = (inlet.min[across], inlet.max[across] - inlet.min[across]);
+    let speed = inlet.velocity[axis].abs();
+    let rows = (width / m.spacing).round().max(1.0) as usize;
+    let samples = (0..p.len())
+        .filter(|&i| !sim.wall[i] && (p.position[i][axis] - section).abs() <= m.support_radius)
+        .map(|i| ((p.position[i][across] - low) / width, p.velocity[i][axis] * inlet.velocity[axis].signum()));
+    let c = channel::compare_with_poiseuille(samples, rows, speed)?;
+    let (name, across_name) = (sph::io::AXES[axis], sph::io::AXES[across]);
+    let mut out = format!(
+        "profile at {name} = {} m against Poiseuille flow 6U s(1 − s), U = {} m/s: fitted mean speed {} m/s ({:+.2}%), rows off the parabola by {:.2}% of 1.5U at most, {:.2}% rms ({} rows)\n",
+        significant(section),
+        significant(speed),
+        significant(c.mean_speed),
+        100.0 * (c.mean_speed / speed - 1.0),
+        100.0 * c.largest_deviation,
+        100.0 * c.rms_deviation,
+        c.rows
+    );
+    let mut lines = diagnostics.lines();
+    let column = lines.next().and_then(|h| h.split(',').position(|c| c == "fluid_mass"));
+    let series: Vec<(f64, f64)> = lines
+        .filter_map(|l| {
+            let cells: Vec<&str> = l.split(',').collect();
+            Some((cells.first()?.parse().ok()?, cells.get(column?)?.parse().ok()?))
+        })
+        .collect();
+    let end = series.last().map_or(0.0, |r| r.0);
+    let last_second = series.iter().filter(|r| r.0 >= end - 1.0 - 1e-9).map(|r| r.1);
+    if let Some(spread) = channel::spread(last_second) {
+        out.push_str(&format!(
+            "fluid mass over the last second (t ≥ {}): spread (max − min)/mean = {:.3}%\n",
+            significant(end - 1.0),
+            100.0 * spread
+        ));
+    }
+    use sph::plot::{LineChart, Series, SeriesStyle};
+    let theory = (0..=40).map(|k| k as f64 / 40.0).map(|s| (s, 6.0 * s * (1.0 - s))).collect();
+    let profile = LineChart {
+        title: format!("profile at {name} = {} m", significant(section)),
+        x_label: format!("{across_name} / D"),
+        y_label: "u / U".into(),
+        log_x: false,
+        log_y: false,
+        series: vec![
+            Series { label: "Poiseuille 6 s (1 − s)".into(), points: theory, style: SeriesStyle::Line },
+            Series {
+                label: "sph (row means)".into(),
+                points: c.row_means.iter().map(|&(s, u)| (s, u / speed)).collect(),
+                style: SeriesStyle::Markers,
+            },
+        ],
+    };
+    let mass = LineChart {
+        title: "fluid between the open boundaries".into(),
+        x_label: "t (s)".into(),
+        y_label: if D == 2 { "mass (kg/m)".into() } else { "mass (kg)".into() },
+        log_x: false,
+        log_y: false,
+        series: vec![Series { label: "mass".into(), points: series, style: SeriesStyle::Line }],
+    };
+    Some((out, [profile, mass]))
 }
 
 /// The summary lines of the scene's `[analysis]` checks other than the dam break's.

@@ -64,6 +64,19 @@
 //! end = [4.0, 0.0]             # m, ≠ start
 //! rate = 10.0                  # 1/s, ≥ 0
 //!
+//! [[inlet]]                    # a velocity inlet (WCSPH): buffer particles on the lattice in this box move at
+//! min = [-0.002, 0.0]          # `velocity` and become fluid through its downstream face, each replaced a
+//! max = [0.0, 0.01]            # buffer length behind; the length along the flow a whole number of spacings ≥ H
+//! velocity = [1e-3, 0.0]       # m/s, along one axis
+//! ramp = 0.0                   # s: the inflow rises as (1 − cos πt/ramp)/2 (default 0: at once)
+//!
+//! [[outlet]]                   # where fluid leaves, counted in diagnostics.csv
+//! min = [0.08, 0.0]
+//! max = [0.082, 0.01]
+//! type = "outflow"             # "outflow" (WCSPH: the pressure held, the velocity the Shepard mean of the fluid
+//!                              # around, removed where it leaves the zone) | "deletion" (removed at once)
+//! pressure = 0.0               # Pa, outflow only (default: the equation of state's at the rest density)
+//!
 //! [[probe]]                    # sampled into probes.csv (and probes.png) every output.probe_interval
 //! name = "gauge"               # its columns: NAME_p, NAME_vx, … (point) or NAME_elevation
 //! type = "elevation"           # "point" (pressure, velocity: Shepard-normalised SPH sums of the fluid)
@@ -143,6 +156,8 @@
 //! hydrostatic = false          # the final pressure against ρ₀ g d in depth bins
 //! taylor_green = false         # the kinetic energy against exp(−16π²νt/L²) (periodic square, laminar viscosity)
 //! poiseuille = false           # the viscosity fitted to the final profile (flow along x between walls, laminar viscosity)
+//! channel_section = 0.03       # m along the first inlet's flow: the final profile across its channel against
+//!                              # Poiseuille flow of the inlet's speed, and the fluid mass's spread over the last second
 //! wave_maker = false           # the waves at the first elevation probe over the run's second half against piston
 //!                              # wave-maker theory (needs a piston wall, an elevation probe and a box of still water)
 //! ```
@@ -217,6 +232,11 @@ pub const BUILT_IN: &[(&str, &str, &str)] = &[
         "wave-tank-2d",
         "a piston wave maker in a 4 m tank with a damping zone, against first-order theory",
         include_str!("../../scenes/wave-tank-2d.toml"),
+    ),
+    (
+        "channel-2d",
+        "flow between plates from a velocity inlet to an outflow zone, developing into Poiseuille flow",
+        include_str!("../../scenes/channel-2d.toml"),
     ),
     (
         "floating-box-2d",
@@ -673,6 +693,7 @@ impl Scene {
             }
             non_negative(&key("rate"), z.rate)?;
         }
+        self.validate_open_boundaries()?;
         for (i, probe) in self.probe.iter().enumerate() {
             let key = |k: &str| format!("probe[{i}].{k}");
             label(&key("name"), &probe.name, self.probe[..i].iter().map(|o| o.name.as_str()), "probe")?;
@@ -810,6 +831,31 @@ impl Scene {
                 "analysis.poiseuille",
                 "needs 2 or 3 dimensions and a laminar viscosity (morris-1997 or muller-2003)".into(),
             );
+        }
+        if let Some(x) = self.analysis.channel_section {
+            finite("analysis.channel_section", x)?;
+            let Some(inlet) = self.inlet.first() else {
+                return fail("analysis.channel_section", "needs an [[inlet]]: the channel is the first inlet's".into());
+            };
+            if d < 2 || !laminar {
+                return fail(
+                    "analysis.channel_section",
+                    "needs 2 or 3 dimensions and a laminar viscosity (morris-1997 or muller-2003)".into(),
+                );
+            }
+            let axis = inlet.velocity.iter().position(|&v| v != 0.0).unwrap_or(0);
+            let (lo, hi) = (self.domain.min[axis], self.domain.max[axis]);
+            if !(lo..=hi).contains(&x) {
+                return fail(
+                    "analysis.channel_section",
+                    format!(
+                        "{} m lies outside the domain [{}, {}] along the inlet's axis {axis}",
+                        num(x),
+                        num(lo),
+                        num(hi)
+                    ),
+                );
+            }
         }
         if self.analysis.wave_maker {
             let piston = self.wall.iter().any(|w| matches!(w.motion, Some(MotionConfig::Piston { .. })));
@@ -983,6 +1029,101 @@ impl ViscosityConfig {
 }
 
 /// A box `[min, max]` of the key prefix `key` (`fluid[0].`) inside the domain.
+impl Scene {
+    /// `[[inlet]]` and `[[outlet]]`: boxes in the domain, inlets fed along one
+    /// open axis through a buffer a whole number of spacings long that covers
+    /// the support, clear of the fluid and wall boxes.
+    fn validate_open_boundaries(&self) -> Result<(), (String, String)> {
+        let (d, dx, h) = (self.dimension, self.particles.spacing, self.support_radius());
+        let fail = |key: &str, why: String| Err((key.to_string(), why));
+        let overlaps = |min: &[f64], max: &[f64], lo: &[f64], hi: &[f64]| {
+            lo.len() == d && hi.len() == d && (0..d).all(|k| min[k] < hi[k] - 1e-12 && lo[k] < max[k] - 1e-12)
+        };
+        for (i, inlet) in self.inlet.iter().enumerate() {
+            let key = |k: &str| format!("inlet[{i}].{k}");
+            box_in_domain(&key(""), &inlet.min, &inlet.max, &self.domain)?;
+            vector(&key("velocity"), &inlet.velocity, d)?;
+            let axes: Vec<usize> = (0..d).filter(|&k| inlet.velocity[k] != 0.0).collect();
+            let &[axis] = axes.as_slice() else {
+                return fail(
+                    &key("velocity"),
+                    format!("must point along one axis (one non-zero component), got {:?}", inlet.velocity),
+                );
+            };
+            non_negative(&key("ramp"), inlet.ramp)?;
+            let speed = inlet.velocity[axis].abs();
+            if speed > 1e150 {
+                return fail(&key("velocity"), format!("{} m/s overflows the speeds; at most 1e150", num(speed)));
+            }
+            if self.domain.periodic.as_ref().is_some_and(|p| p[axis]) {
+                return fail(
+                    &key("velocity"),
+                    format!("the domain is periodic along axis {axis}: an inlet feeds an open axis"),
+                );
+            }
+            let length = inlet.max[axis] - inlet.min[axis];
+            if length < h * (1.0 - 1e-9) {
+                return fail(
+                    &key("max"),
+                    format!(
+                        "the buffer is {} m long along axis {axis}, shorter than the support radius H = {} m: fluid at the inlet would miss buffer particles",
+                        num(length),
+                        num(h)
+                    ),
+                );
+            }
+            let layers = (length / dx).round();
+            if ((length / dx) - layers).abs() > 1e-6 {
+                return fail(
+                    &key("max"),
+                    format!(
+                        "the buffer is {} m long along axis {axis}, not a whole number of spacings (dx = {} m): make it {} m, so that it continues the fluid's lattice",
+                        num(length),
+                        num(dx),
+                        num(layers.max(1.0) * dx)
+                    ),
+                );
+            }
+            if let Some(b) = self.fluid.iter().position(|f| overlaps(&inlet.min, &inlet.max, &f.min, &f.max)) {
+                return fail(&key("max"), format!("the buffer overlaps fluid[{b}]; the buffer is fluid of its own"));
+            }
+            if let Some(b) = self.wall.iter().position(|w| overlaps(&inlet.min, &inlet.max, &w.min, &w.max)) {
+                return fail(&key("max"), format!("the buffer overlaps wall[{b}]"));
+            }
+            if self.solver.method.is_incompressible() {
+                return fail(
+                    &key(""),
+                    format!("inlets run with solver.method = \"wcsph\", not {}", self.solver.method),
+                );
+            }
+        }
+        for (i, outlet) in self.outlet.iter().enumerate() {
+            let key = |k: &str| format!("outlet[{i}].{k}");
+            box_in_domain(&key(""), &outlet.min, &outlet.max, &self.domain)?;
+            match (outlet.kind, outlet.pressure) {
+                (OutletKind::Deletion, Some(_)) => {
+                    return fail(&key("pressure"), "a deletion zone holds no pressure: its fluid is removed".into());
+                }
+                (OutletKind::Outflow, Some(p)) => finite(&key("pressure"), p)?,
+                _ => {}
+            }
+            if outlet.kind == OutletKind::Outflow && self.solver.method.is_incompressible() {
+                return fail(
+                    &key("type"),
+                    format!(
+                        "outflow zones run with solver.method = \"wcsph\", not {}; a deletion zone works with every solver",
+                        self.solver.method
+                    ),
+                );
+            }
+            if let Some(b) = self.inlet.iter().position(|n| overlaps(&outlet.min, &outlet.max, &n.min, &n.max)) {
+                return fail(&key("max"), format!("the zone overlaps inlet[{b}]"));
+            }
+        }
+        Ok(())
+    }
+}
+
 fn box_in_domain(key: &str, min: &[f64], max: &[f64], domain: &DomainConfig) -> Result<(), (String, String)> {
     let d = domain.min.len();
     vector(&format!("{key}min"), min, d)?;

@@ -34,6 +34,12 @@ pub struct Scene {
     /// Damping zones (sponge layers).
     #[serde(default)]
     pub damping: Vec<DampingConfig>,
+    /// Velocity inlets: buffers of particles that feed the fluid.
+    #[serde(default)]
+    pub inlet: Vec<InletConfig>,
+    /// Outflow and deletion zones.
+    #[serde(default)]
+    pub outlet: Vec<OutletConfig>,
     /// Probes: points and elevation gauges.
     #[serde(default)]
     pub probe: Vec<ProbeConfig>,
@@ -323,6 +329,52 @@ pub struct DampingConfig {
 
 fn default_damping_rate() -> f64 {
     10.0
+}
+
+/// `[[inlet]]`: a velocity inlet, a box of buffer particles on the fluid's
+/// lattice moving at `velocity` through the box's downstream face, where each
+/// becomes fluid and a new one enters at the upstream face.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InletConfig {
+    /// The buffer's lower corner (m).
+    pub min: Vec<f64>,
+    /// Its upper corner (m).
+    pub max: Vec<f64>,
+    /// The inflow velocity (m/s), along one axis.
+    pub velocity: Vec<f64>,
+    /// The time over which the inflow rises from rest to `velocity`, as
+    /// `(1 − cos πt/ramp)/2` (s; default 0, at once).
+    #[serde(default)]
+    pub ramp: f64,
+}
+
+/// `[[outlet]]`: where fluid leaves.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutletConfig {
+    /// The zone's lower corner (m).
+    pub min: Vec<f64>,
+    /// Its upper corner (m).
+    pub max: Vec<f64>,
+    /// What the zone does.
+    #[serde(rename = "type", default)]
+    pub kind: OutletKind,
+    /// The pressure held in an outflow zone (Pa); default: the equation of
+    /// state's pressure at the rest density.
+    pub pressure: Option<f64>,
+}
+
+/// What an outlet zone does to the fluid in it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum OutletKind {
+    /// A buffer: the fluid in it takes the zone's pressure and the mean
+    /// velocity of the fluid around it, and is removed where it leaves the zone.
+    #[default]
+    Outflow,
+    /// The fluid in it is removed at once.
+    Deletion,
 }
 
 /// `[[probe]]`: a point or an elevation gauge.
@@ -679,6 +731,10 @@ pub struct AnalysisConfig {
     /// Fit the viscosity of the final Poiseuille profile.
     #[serde(default)]
     pub poiseuille: bool,
+    /// Compare the final profile across the first inlet's channel, in the
+    /// slab within a support radius of this coordinate along its flow (m), with plane Poiseuille flow of the inlet's
+    /// speed, and report the fluid mass's spread over the last second.
+    pub channel_section: Option<f64>,
     /// Compare the waves at the first elevation probe over the run's second
     /// half with the piston wave maker of theory (the first piston wall).
     #[serde(default)]

@@ -1,6 +1,7 @@
 //! Building a simulation from a validated scene: the model's numbers, the
 //! fluid blocks and walls on the lattice, the initial state.
 
+use super::open_boundaries::OpenBoundaries;
 use super::{Model, Simulation, SolveSettings, Timings, damping};
 use crate::bodies::{Body, BodyKind, Rigid};
 use crate::domain::{Domain, DomainError};
@@ -173,6 +174,7 @@ impl<const D: usize> Model<D> {
             damping: (scene.damping.iter())
                 .map(|z| damping::Damping::new(vector(&z.start), vector(&z.end), z.rate))
                 .collect(),
+            open: OpenBoundaries::from_scene(scene, eos.pressure(rest_density)),
         }
     }
 }
@@ -363,6 +365,29 @@ impl<const D: usize> Simulation<D> {
                 wall.push(true);
             }
         }
+        // The inlets' buffers, after every other particle (see `open_boundaries`).
+        let mut model = model;
+        model.open.first_id = particles.len() as u64;
+        for inlet in &mut model.open.inlets {
+            inlet.first = particles.len() as u64 - model.open.first_id;
+            for x in fill_box(inlet.min, inlet.max, dx) {
+                let id = particles.len() as u64;
+                let (density, velocity) = (model.rest_density, inlet.velocity_at(0.0));
+                particles.push(Particle {
+                    id,
+                    mass: wall_mass,
+                    position: domain.wrap(x),
+                    velocity,
+                    density,
+                    pressure: 0.0,
+                });
+                wall.push(true);
+                wall_normal.push(inlet.direction());
+                wall_depth.push(0.0);
+            }
+            inlet.count = particles.len() as u64 - model.open.first_id - inlet.first;
+        }
+        model.open.buffer = particles.len() as u64 - model.open.first_id;
         if let Some(i) = (0..particles.len()).find(|&i| !domain.contains(particles.position[i])) {
             let what = if wall[i] { "a wall particle" } else { "a fluid particle" };
             return Err(BuildError::Placement(format!(

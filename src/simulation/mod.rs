@@ -24,6 +24,7 @@ mod distributed;
 pub mod incompressible;
 mod lanes;
 mod loads;
+pub mod open_boundaries;
 pub mod probes;
 mod rates;
 mod remesh;
@@ -192,6 +193,8 @@ pub struct Model<const D: usize> {
     pub solve: SolveSettings,
     /// Damping zones.
     pub damping: Vec<damping::Damping<D>>,
+    /// Inlets, outflow and deletion zones.
+    pub open: open_boundaries::OpenBoundaries<D>,
 }
 
 /// Wall-clock seconds spent in each part of the steps so far.
@@ -238,6 +241,13 @@ pub struct Diagnostics<const D: usize> {
     pub divergence_iterations: u32,
     /// Fluid particles.
     pub fluid_particles: usize,
+    /// `Σ m` over the fluid but the outflow zones' buffers (kg; per metre of
+    /// depth in 2D): the mass between the open boundaries.
+    pub fluid_mass: f64,
+    /// Fluid particles that came in through the inlets so far.
+    pub inflow: usize,
+    /// Fluid particles removed so far (through outlets or for leaving the domain).
+    pub removed: usize,
 }
 
 /// A simulation in progress.
@@ -462,7 +472,7 @@ impl<const D: usize> Simulation<D> {
         type Max = ((f64, usize), (f64, usize));
         let pick = |a: (f64, usize), b: (f64, usize)| if b.0 > a.0 || (b.0 == a.0 && b.1 < a.1) { b } else { a };
         // Moving walls count for the speed (still walls are at rest).
-        let moving = !self.bodies.is_empty();
+        let moving = !self.bodies.is_empty() || !self.model.open.inlets.is_empty();
         let ((v2, fastest), (a2, hardest)) = (0..self.particles.len())
             .into_par_iter()
             .filter(|&i| !wall[i] || moving)
@@ -480,13 +490,16 @@ impl<const D: usize> Simulation<D> {
         (speed, acceleration, if by_force { hardest } else { fastest })
     }
 
-    /// `v ← v + a·dt`, fluid only.
+    /// `v ← v + a·dt`, fluid only (but the fluid an outflow zone holds).
     fn kick(&mut self, dt: f64) {
-        self.particles.velocity.par_iter_mut().zip(&self.acceleration).zip(&self.wall).for_each(|((v, a), w)| {
-            if !*w {
-                *v += *a * dt;
-            }
-        });
+        let (open, p) = (&self.model.open, &mut self.particles);
+        p.velocity.par_iter_mut().zip(&p.position).zip(&self.acceleration).zip(&self.wall).for_each(
+            |(((v, x), a), w)| {
+                if !*w && open.outflow_at(*x).is_none() {
+                    *v += *a * dt;
+                }
+            },
+        );
     }
 
     /// The damping zones' relaxation of the fluid's velocities over `dt`.
@@ -503,39 +516,59 @@ impl<const D: usize> Simulation<D> {
         });
     }
 
-    /// `x ← x + (v + v_xsph)·dt`, wrapped on periodic axes; fluid that leaves
-    /// the domain on an open axis is removed and reported.
+    /// `x ← x + (v + v_xsph)·dt`, wrapped on periodic axes (the fluid an
+    /// outflow zone holds moves at its velocity alone); then the open
+    /// boundaries: fluid that leaves the domain on an open axis, enters a
+    /// deletion zone or leaves an outflow zone is removed (those that left the
+    /// domain are reported), and the inlets' buffers move on and feed the fluid.
     fn drift(&mut self, dt: f64) -> StepReport {
         let domain = self.domain;
         let (factor, h) = (self.model.shifting, self.model.smoothing_length);
+        let open = &self.model.open;
         let p = &mut self.particles;
+        let held: Vec<bool> = if open.outlets.is_empty() {
+            Vec::new()
+        } else {
+            (0..p.len()).map(|i| !self.wall[i] && open.outflow_at(p.position[i]).is_some()).collect()
+        };
         p.position
             .par_iter_mut()
+            .enumerate()
             .zip(&p.velocity)
             .zip(&self.xsph)
             .zip(&self.concentration_gradient)
             .zip(&self.wall)
-            .for_each(|((((x, v), s), c), w)| {
-                if !*w {
-                    let shift =
-                        if factor > 0.0 { lind2012::shift(*c, factor, h, v.norm(), dt) } else { Vector::zeros() };
-                    *x = domain.wrap(*x + (*v + *s) * dt + shift);
+            .for_each(|(((((i, x), v), s), c), w)| {
+                if *w {
+                    return;
                 }
+                if held.get(i).copied().unwrap_or(false) {
+                    *x = domain.wrap(*x + *v * dt);
+                    return;
+                }
+                let shift = if factor > 0.0 { lind2012::shift(*c, factor, h, v.norm(), dt) } else { Vector::zeros() };
+                *x = domain.wrap(*x + (*v + *s) * dt + shift);
             });
-        let leaving: Vec<usize> = (0..p.len())
-            .filter(|&i| !self.wall[i] && p.position[i].is_finite() && !domain.contains(p.position[i]))
-            .collect();
-        if leaving.is_empty() {
-            return StepReport::default();
+        let outside = |i: usize| p.position[i].is_finite() && !domain.contains(p.position[i]);
+        let through_outlet = |i: usize| {
+            let x = p.position[i];
+            open.deletes(x) || (held.get(i).copied().unwrap_or(false) && open.outflow_at(x).is_none())
+        };
+        let leaving: Vec<usize> =
+            (0..p.len()).filter(|&i| !self.wall[i] && (outside(i) || through_outlet(i))).collect();
+        let ids: Vec<u64> = leaving.iter().filter(|&&i| outside(i)).map(|&i| p.id[i]).collect();
+        if !leaving.is_empty() {
+            let gone: Vec<u64> = leaving.iter().map(|&i| p.id[i]).collect();
+            let mut keep = vec![true; p.len()];
+            for &i in &leaving {
+                keep[i] = false;
+            }
+            let order: Vec<usize> = (0..p.len()).filter(|&i| keep[i]).collect();
+            self.select(&order);
+            self.removed.extend(&gone);
         }
-        let ids: Vec<u64> = leaving.iter().map(|&i| p.id[i]).collect();
-        let mut keep = vec![true; p.len()];
-        for &i in &leaving {
-            keep[i] = false;
-        }
-        let order: Vec<usize> = (0..p.len()).filter(|&i| keep[i]).collect();
-        self.select(&order);
-        self.removed.extend(&ids);
+        self.advance_inlets(self.time, dt);
+        self.feed();
         StepReport { removed: ids }
     }
 
@@ -712,6 +745,16 @@ impl<const D: usize> Simulation<D> {
             pressure_iterations: self.solve_stats.pressure_iterations,
             divergence_iterations: self.solve_stats.divergence_iterations,
             fluid_particles: fluid().count(),
+            fluid_mass: {
+                let open = &self.model.open;
+                sum(&|i| if open.outflow_at(p.position[i]).is_some() { 0.0 } else { p.mass[i] })
+            },
+            inflow: {
+                let open = &self.model.open;
+                let fluid_in = fluid().filter(|&i| open.came_in(p.id[i])).count();
+                fluid_in + self.removed.iter().filter(|&&id| open.came_in(id)).count()
+            },
+            removed: self.removed.len(),
         }
     }
 

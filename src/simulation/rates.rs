@@ -227,7 +227,10 @@ impl<const D: usize> KernelVisitor for Pass<'_, D> {
     type Output = ();
     fn visit<K: Kernel>(self, kernel: K) {
         match self {
-            Self::Rates(sim, ranks) => rates(sim, kernel, ranks),
+            Self::Rates(sim, ranks) => {
+                rates(sim, kernel, ranks);
+                sim.extend_into_outflow(kernel);
+            }
             Self::DensityRates(sim) => density_rates(sim, kernel),
         }
     }
@@ -262,7 +265,7 @@ fn rates<K: Kernel, const D: usize>(sim: &mut Simulation<D>, kernel: K, ranks: &
             ranks.share(sim);
         }
     }
-    let (lists, wall) = (&sim.lists, &sim.wall);
+    let wall = &sim.wall;
     let p = &mut sim.particles;
     // Fluid pressures and sound speeds.
     let eos = model.eos;
@@ -275,6 +278,12 @@ fn rates<K: Kernel, const D: usize>(sim: &mut Simulation<D>, kernel: K, ranks: &
             }
         },
     );
+    // The outflow zones hold their pressure.
+    let mut sound = std::mem::take(&mut sim.sound_speed);
+    sim.hold_outflow_pressure(&mut sound);
+    sim.sound_speed = sound;
+    let (lists, wall) = (&sim.lists, &sim.wall);
+    let p = &mut sim.particles;
     // The wall condition (Adami et al. 2012) from the fluid neighbours, for the
     // walls that have any: those in some fluid particle's list.
     let (rho, pressure) = (&p.density, &p.pressure);

@@ -80,8 +80,14 @@ impl<const D: usize> Simulation<D> {
         let by_id: std::collections::HashMap<u64, usize> =
             sim.particles.id.iter().enumerate().map(|(k, &id)| (id, k)).collect();
         let (normal, depth) = (sim.wall_normal.clone(), sim.wall_depth.clone());
-        let geometry = |id: &u64| by_id.get(id).map_or((Vector::zeros(), 0.0), |&k| (normal[k], depth[k]));
-        (sim.wall_normal, sim.wall_depth) = state.id.iter().map(geometry).unzip();
+        // Buffer particles born since face along their inlet; fluid has none.
+        let open = &sim.model.open;
+        let geometry = |(id, &wall): (&u64, &bool)| match (wall, by_id.get(id)) {
+            (false, _) => (Vector::zeros(), 0.0),
+            (true, Some(&k)) => (normal[k], depth[k]),
+            (true, None) => (open.inlet_of(*id, true).map_or(Vector::zeros(), |n| n.direction()), 0.0),
+        };
+        (sim.wall_normal, sim.wall_depth) = state.id.iter().zip(&state.wall).map(geometry).unzip();
         let p = &mut sim.particles;
         p.id = state.id.clone();
         p.position = unflatten(field("position"));
@@ -215,9 +221,13 @@ fn check_state<const D: usize>(state: &RunState, fresh: &Simulation<D>) -> Resul
         return bad(format!("it has {walls} wall particles, the scene {}", fresh.wall_count()));
     }
     let fluid = n - walls;
-    if fresh.model.remesh_every == 0 && fluid + state.removed.len() != fresh.fluid_count() {
+    // Fluid that came in through an inlet: fluid or removed since.
+    let open = &fresh.model.open;
+    let came_in = (state.id.iter().zip(&state.wall)).filter(|&(&id, &w)| !w && open.came_in(id)).count()
+        + state.removed.iter().filter(|&&id| open.came_in(id)).count();
+    if fresh.model.remesh_every == 0 && fluid + state.removed.len() != fresh.fluid_count() + came_in {
         return bad(format!(
-            "it has {fluid} fluid particles and {} removed, the scene starts with {}",
+            "it has {fluid} fluid particles and {} removed, the scene starts with {} and {came_in} came in",
             state.removed.len(),
             fresh.fluid_count()
         ));

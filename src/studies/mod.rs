@@ -9,11 +9,13 @@
 //! - [`hydrostatic`]: the pressure of water at rest against `ρ₀ g d`;
 //! - [`taylor_green`]: the decay of the Taylor–Green vortex;
 //! - [`poiseuille`]: the viscosity fitted to a Poiseuille profile;
+//! - [`channel`]: a channel's profile from an inlet against Poiseuille flow;
 //! - gas dynamics, each set-up with its measure against the exact answer:
 //!   [`shock_tube`] (Sod), [`sedov_taylor`], [`noh`], [`gresho_chan1990`],
 //!   [`kelvin_helmholtz`] (McNally et al. 2012).
 
 pub mod biesel1951;
+pub mod channel;
 pub mod dam_break;
 pub mod gresho_chan1990;
 pub mod hydrostatic;
