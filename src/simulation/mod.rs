@@ -288,7 +288,8 @@ pub struct Simulation<const D: usize> {
     pub step: u64,
     /// The last step (s).
     pub dt: f64,
-    /// Fluid particles removed for leaving the domain, with their ids.
+    /// The ids of the fluid particles removed: for leaving the domain, or
+    /// through a deletion or outflow zone.
     pub removed: Vec<u64>,
     /// The bodies: named, moving and floating walls, with their loads.
     pub bodies: Vec<crate::bodies::Body<D>>,
