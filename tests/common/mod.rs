@@ -28,12 +28,17 @@ pub fn results(dir: &Path) -> Vec<(String, Vec<u8>)> {
     out
 }
 
+/// Runs the `sph` binary with `args` and waits for it.
+pub fn sph(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_sph")).args(args).output().expect("the sph binary runs")
+}
+
 /// Runs `sph run` with `args` into `dir` and returns its result files.
 pub fn run_into(dir: &Path, args: &[&str]) -> Vec<(String, Vec<u8>)> {
     let mut all: Vec<&str> = vec!["run"];
     all.extend(args);
     all.extend(["--out", dir.to_str().unwrap()]);
-    let out = Command::new(env!("CARGO_BIN_EXE_sph")).args(&all).output().expect("the sph binary runs");
+    let out = sph(&all);
     assert!(out.status.success(), "sph {}: {}", all.join(" "), String::from_utf8_lossy(&out.stderr));
     results(dir)
 }

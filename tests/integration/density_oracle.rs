@@ -2,13 +2,9 @@
 //! sums: its own kernel formulas (the published forms and constants), its own
 //! minimum image, every pair.
 
+use crate::common::sph;
 use std::f64::consts::PI;
 use std::path::Path;
-use std::process::Command;
-
-fn sph(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_sph")).args(args).output().expect("the sph binary runs")
-}
 
 /// The report's three kernels, written out independently of the library.
 fn kernel(name: &str, dim: usize, r: f64, h: f64) -> f64 {

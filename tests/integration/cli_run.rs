@@ -1,12 +1,9 @@
 //! `sph run`, `sph scenes` and `sph bench step` from the outside: outputs,
 //! bad scene files, checkpoints, Ctrl-C and restarts.
 
+use crate::common::sph;
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn sph(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sph")).args(args).output().expect("the sph binary runs")
-}
+use std::process::Command;
 
 fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()

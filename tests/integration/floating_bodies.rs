@@ -7,9 +7,7 @@ use sph::bodies::BodyKind;
 use sph::math::Vector;
 use sph::simulation::Simulation;
 
-mod common;
-
-use common::{built_in, parse, run_to};
+use crate::common::{built_in, parse, run_to};
 
 /// A unit cube `[0, 1]³` as an OBJ text.
 const CUBE_OBJ: &str = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 0 0 1\nv 1 0 1\nv 0 1 1\nv 1 1 1\n\
@@ -244,10 +242,10 @@ fn a_floating_box_floats_level_at_its_archimedes_draft() {
 fn a_floating_body_has_the_same_bits_on_any_number_of_ranks_and_across_a_restart() {
     let dir = tempfile::tempdir().unwrap();
     let args = ["floating-box-2d", "--set", "particles.spacing=0.04", "--end-time", "0.2"];
-    let expected = common::run_into(&dir.path().join("serial"), &args);
+    let expected = crate::common::run_into(&dir.path().join("serial"), &args);
     let mut with_ranks = args.to_vec();
     with_ranks.extend(["--ranks", "3"]);
-    let found = common::run_into(&dir.path().join("ranks"), &with_ranks);
+    let found = crate::common::run_into(&dir.path().join("ranks"), &with_ranks);
     let pick = |files: &[(String, Vec<u8>)], name: &str| files.iter().find(|f| f.0 == name).unwrap().1.clone();
     for name in ["checkpoint.bin", "bodies.csv"] {
         assert!(pick(&found, name) == pick(&expected, name), "{name} differs on 3 ranks");

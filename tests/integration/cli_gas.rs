@@ -1,12 +1,8 @@
 //! `sph run` and `sph bench step` of the gas scenes from the outside: the
 //! outputs, the check in the summary, restarts with the same bits.
 
+use crate::common::sph;
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn sph(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sph")).args(args).output().expect("the sph binary runs")
-}
 
 fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()

@@ -2,11 +2,10 @@
 //! is allowed, exit code 2, and nothing written.
 
 use std::path::Path;
-use std::process::Command;
 
 /// Runs `sph` and returns (exit code, stderr).
 fn sph(args: &[&str]) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_sph")).args(args).output().expect("the sph binary runs");
+    let out = crate::common::sph(args);
     (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stderr).into_owned())
 }
 

@@ -8,7 +8,7 @@
 //! validation against the scene are reached.
 //!
 //! `SPH_FUZZ_CASES` sets the cases per target (default 5000, what CI runs, about a second);
-//! e.g. `SPH_FUZZ_CASES=100000 cargo test --release --test fuzz_readers` for a
+//! e.g. `SPH_FUZZ_CASES=100000 cargo test --release --test integration fuzz_readers` for a
 //! long run. Failing inputs are printed by proptest, shrunk.
 
 use proptest::prelude::*;

@@ -10,9 +10,7 @@ use sph::scene::Scene;
 use sph::simulation::Simulation;
 use sph::studies::{dam_break, hydrostatic, poiseuille, taylor_green};
 
-mod common;
-
-use common::{built_in, parse, run_to};
+use crate::common::{built_in, parse, run_to};
 
 /// Plane Poiseuille flow between plates 1 mm apart, `n` particles across, ten
 /// columns wide (periodic), with `kernel` at `H = ratio · dx`, to t = 0.8 s.

@@ -2,15 +2,9 @@
 //! files of the serial run, byte for byte, restarts across rank counts, and
 //! stops every rank with one message when one fails.
 
-use std::process::{Command, Output};
+use std::process::Command;
 
-fn sph(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sph")).args(args).output().expect("the sph binary runs")
-}
-
-mod common;
-
-use common::{DAM_BREAK, assert_same_files, run_into};
+use crate::common::{DAM_BREAK, assert_same_files, run_into, sph};
 
 #[test]
 fn a_run_on_any_number_of_ranks_writes_the_serial_files() {

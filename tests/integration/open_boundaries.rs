@@ -8,9 +8,7 @@ use sph::scene::Scene;
 use sph::simulation::Simulation;
 use sph::studies::channel;
 
-mod common;
-
-use common::{built_in, run_to};
+use crate::common::{built_in, run_to};
 
 /// `channel-2d` at twice its spacing (10 particles across), its buffer,
 /// walls and outflow zone three spacings deep (the support), with `edits`.
@@ -128,11 +126,11 @@ fn open_boundaries_have_the_same_bits_on_any_number_of_ranks_and_across_a_restar
     let path = dir.path().join("channel.toml");
     std::fs::write(&path, &text).unwrap();
     let args = [path.to_str().unwrap(), "--end-time", "2.25", "--set", "output.png=none"];
-    let expected = common::run_into(&dir.path().join("serial"), &args);
+    let expected = crate::common::run_into(&dir.path().join("serial"), &args);
     let mut with_ranks = args.to_vec();
     with_ranks.extend(["--ranks", "3"]);
-    let found = common::run_into(&dir.path().join("ranks"), &with_ranks);
-    common::assert_same_files(&found, &expected, "3 ranks");
+    let found = crate::common::run_into(&dir.path().join("ranks"), &with_ranks);
+    crate::common::assert_same_files(&found, &expected, "3 ranks");
     let diagnostics = &expected.iter().find(|f| f.0 == "diagnostics.csv").unwrap().1;
     let last = String::from_utf8_lossy(diagnostics).lines().last().unwrap().to_string();
     let inflow = last.split(',').rev().nth(1).unwrap();
@@ -207,7 +205,7 @@ fn falling_water_is_removed_by_a_deletion_zone_with_every_solver() {
             method = "{method}"
             "#
         );
-        let mut sim = Simulation::<2>::from_scene(&common::parse(&text)).unwrap();
+        let mut sim = Simulation::<2>::from_scene(&crate::common::parse(&text)).unwrap();
         let start = sim.fluid_count();
         while sim.time < 0.22 * (1.0 - 1e-12) {
             sim.step(0.22).unwrap_or_else(|e| panic!("{method}: {e}"));

@@ -1,11 +1,8 @@
 //! `sph decompose` from the outside: the JSON keys the issue names, the
 //! invariants of the report, refusals.
 
-use std::process::{Command, Output, Stdio};
-
-fn sph(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sph")).args(args).output().expect("the sph binary runs")
-}
+use crate::common::sph;
+use std::process::{Command, Stdio};
 
 fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()

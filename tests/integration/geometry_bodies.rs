@@ -6,9 +6,7 @@ use sph::geometry::Mesh;
 use sph::math::Vector;
 use sph::simulation::Simulation;
 
-mod common;
-
-use common::{built_in, parse, run_to};
+use crate::common::{built_in, parse, run_to};
 
 fn fluid<const D: usize>(sim: &Simulation<D>) -> Vec<Vector<D>> {
     (0..sim.particles.len()).filter(|&i| !sim.wall[i]).map(|i| sim.particles.position[i]).collect()
