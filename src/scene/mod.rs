@@ -64,7 +64,7 @@
 //! end = [4.0, 0.0]             # m, ≠ start
 //! rate = 10.0                  # 1/s, ≥ 0
 //!
-//! [[inlet]]                    # a velocity inlet (WCSPH): buffer particles on the lattice in this box move at
+//! [[inlet]]                    # a velocity inlet (every solver): buffer particles on the lattice in this box move at
 //! min = [-0.002, 0.0]          # `velocity` and become fluid through its downstream face, each replaced a
 //! max = [0.0, 0.01]            # buffer length behind; the length along the flow a whole number of spacings ≥ H
 //! velocity = [1e-3, 0.0]       # m/s, along one axis
@@ -1089,12 +1089,6 @@ impl Scene {
             }
             if let Some(b) = self.wall.iter().position(|w| overlaps(&inlet.min, &inlet.max, &w.min, &w.max)) {
                 return fail(&key("max"), format!("the buffer overlaps wall[{b}]"));
-            }
-            if self.solver.method.is_incompressible() {
-                return fail(
-                    &key(""),
-                    format!("inlets run with solver.method = \"wcsph\", not {}", self.solver.method),
-                );
             }
         }
         for (i, outlet) in self.outlet.iter().enumerate() {

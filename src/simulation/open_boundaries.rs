@@ -5,7 +5,9 @@
 //! 2012; Tafuni et al. 2018). Buffer particles are walls to the solver: their
 //! velocity is imposed, their pressure is extrapolated from the fluid beside
 //! them (the wall condition of Adami et al. 2012), so the inlet prescribes the
-//! velocity and lets the pressure follow. A buffer particle that crosses the
+//! velocity and lets the pressure follow (to the incompressible solvers they
+//! are walls moving at the inflow velocity, in the divergence of their
+//! solves). A buffer particle that crosses the
 //! box's downstream face becomes fluid as it is, and a new buffer particle
 //! enters one buffer length behind it: the lattice continues, and the mass
 //! flux is that of the lattice, `ρ U` per unit area.
@@ -21,8 +23,9 @@
 //! forces, the Shepard mean of the fluid velocities around it after each
 //! step's rates, which carries the velocity of the fluid upstream into the
 //! zone (a zero-gradient outlet for the velocity); it is removed where it
-//! leaves the zone. A **deletion
-//! zone** removes the fluid that enters it at once. Either way the removed
+//! leaves the zone (WCSPH only). A **deletion zone** removes the fluid that
+//! enters it at once (with every solver; to an incompressible solve its face
+//! is a free surface, p = 0). Either way the removed
 //! particles are listed in [`Simulation::removed`] and counted in the
 //! diagnostics.
 

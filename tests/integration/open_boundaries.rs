@@ -1,6 +1,6 @@
 //! Open boundaries: the channel from a velocity inlet to an outflow zone
-//! reaches plane Poiseuille flow with a constant mass and the lattice's
-//! inflow; outflow zones hold their fluid's velocity and pressure, deletion
+//! (WCSPH) or a deletion zone (the incompressible solvers) reaches plane
+//! Poiseuille flow with a constant mass and the lattice's inflow; outflow zones hold their fluid's velocity and pressure, deletion
 //! zones empty at once; the same bits on any number of ranks and across a
 //! restart; bad inlets and outlets are refused with the key.
 
@@ -40,23 +40,51 @@ fn profile(sim: &Simulation<2>, section: f64) -> Vec<(f64, f64)> {
 /// the parabola of the same flux; the fluid's mass holds within 1% beyond one
 /// lattice column (the grain by which the inlet feeds it) over the last
 /// second; every inlet slot has fed a particle per spacing travelled; the
-/// outflow zone holds its pressure.
+/// outflow zone holds its pressure. The profile is the mean over the last 5 s
+/// (the lattice feeds and removes a column at a time, which the incompressible
+/// solvers feel at once throughout the channel).
 #[test]
 fn a_channel_from_an_inlet_to_an_outflow_zone_reaches_poiseuille_flow_with_a_constant_mass() {
-    let scene = coarse_channel(&[]);
+    channel_reaches_poiseuille_flow(coarse_channel(&[]), true, "wcsph");
+}
+
+/// The same channel with each incompressible solver, into a deletion zone
+/// (whose face is a free surface, p = 0, to the pressure solve).
+#[test]
+fn the_incompressible_solvers_take_the_channel_from_an_inlet_to_a_deletion_zone() {
+    for method in ["dfsph", "iisph", "pcisph"] {
+        let solver = format!("[solver]\nmethod = \"{method}\"");
+        let scene = coarse_channel(&[
+            ("type = \"outflow\"\npressure = 0.0", "type = \"deletion\""),
+            ("[density]\nmethod = \"summation\"", &solver),
+            ("[equation_of_state]\ntype = \"tait\"\nsound_speed = 0.03", ""),
+        ]);
+        channel_reaches_poiseuille_flow(scene, false, method);
+    }
+}
+
+/// Runs `scene` (the CI-sized channel) and checks its inflow, mass and
+/// profile; `outflow` when its outlet is an outflow zone that holds p = 0.
+fn channel_reaches_poiseuille_flow(scene: Scene, outflow: bool, what: &str) {
     let mut sim = Simulation::<2>::from_scene(&scene).unwrap();
     let (u, ramp, end, slots) = (1e-3, 20.0, 35.0, 10usize);
     let mut masses = vec![(0.0, sim.diagnostics().fluid_mass)];
     let mut next: f64 = 0.25;
-    let outflow = |x: f64| (0.079..0.082).contains(&x);
+    // The profile's samples every 0.25 s over the last 5 s: its row means are time means.
+    let mut samples = Vec::new();
+    let in_outlet = |x: f64| (0.079..0.082).contains(&x);
     while sim.time < end * (1.0 - 1e-12) {
-        sim.step(next.min(end)).unwrap_or_else(|e| panic!("{e}"));
+        sim.step(next.min(end)).unwrap_or_else(|e| panic!("{what}: {e}"));
         let p = &sim.particles;
-        for i in (0..p.len()).filter(|&i| !sim.wall[i] && outflow(p.position[i][0])) {
+        for i in (0..p.len()).filter(|&i| !sim.wall[i] && in_outlet(p.position[i][0])) {
+            assert!(outflow, "{what}: particle {} in the deletion zone", p.id[i]);
             assert_eq!(p.pressure[i], 0.0, "particle {} in the outflow zone: the zone holds p = 0", p.id[i]);
         }
         if sim.time >= next * (1.0 - 1e-12) {
             masses.push((sim.time, sim.diagnostics().fluid_mass));
+            if sim.time >= end - 5.0 - 1e-9 {
+                samples.extend(profile(&sim, 0.02));
+            }
             next += 0.25;
         }
     }
@@ -64,26 +92,26 @@ fn a_channel_from_an_inlet_to_an_outflow_zone_reaches_poiseuille_flow_with_a_con
     // Each slot's front particle starts half a spacing behind the face; the
     // ramp takes the buffer half its time's travel at full speed.
     let travel = u * (end - 0.5 * ramp);
-    assert_eq!(d.inflow, slots * (travel / 1e-3 + 0.5).floor() as usize, "the inlet feeds the lattice's flux");
-    assert!(sim.particles.position.iter().all(|x| x[0] < 0.082), "fluid beyond the outflow zone stays");
+    assert_eq!(d.inflow, slots * (travel / 1e-3 + 0.5).floor() as usize, "{what}: the inlet feeds the lattice's flux");
+    assert!(sim.particles.position.iter().all(|x| x[0] < 0.082), "{what}: fluid beyond the outlet stays");
 
     let mean = d.fluid_mass;
     let column = slots as f64 * 1000.0 * 1e-6 / mean;
     let last = channel::spread(masses.iter().filter(|m| m.0 >= end - 1.0 - 1e-9).map(|m| m.1)).unwrap();
     let earlier = channel::spread(masses.iter().filter(|m| m.0 >= 25.0).map(|m| m.1)).unwrap();
     eprintln!(
-        "mass spread over the last second {:.3}%, since t = 25 s {:.3}%, one column {:.3}%",
+        "{what}: mass spread over the last second {:.3}%, since t = 25 s {:.3}%, one column {:.3}%",
         100.0 * last,
         100.0 * earlier,
         100.0 * column
     );
-    assert!(last <= 0.01 + column, "the fluid's mass spreads by {:.3}% over the last second", 100.0 * last);
-    assert!(earlier <= 0.01 + column, "the fluid's mass spreads by {:.3}% after t = 25 s", 100.0 * earlier);
+    assert!(last <= 0.01 + column, "{what}: the fluid's mass spreads by {:.3}% over the last second", 100.0 * last);
+    assert!(earlier <= 0.01 + column, "{what}: the fluid's mass spreads by {:.3}% after t = 25 s", 100.0 * earlier);
 
-    let c = channel::compare_with_poiseuille(profile(&sim, 0.02).into_iter(), 10, u).unwrap();
-    eprintln!("profile at x = 0.02 m: {c:?}");
-    assert!((c.mean_speed / u - 1.0).abs() < 0.03, "{c:?}");
-    assert!(c.rms_deviation < 0.04 && c.largest_deviation < 0.08, "{c:?}");
+    let c = channel::compare_with_poiseuille(samples.into_iter(), 10, u).unwrap();
+    eprintln!("{what}: profile at x = 0.02 m over the last 5 s: {c:?}");
+    assert!((c.mean_speed / u - 1.0).abs() < 0.03, "{what}: {c:?}");
+    assert!(c.rms_deviation < 0.04 && c.largest_deviation < 0.08, "{what}: {c:?}");
 }
 
 /// A deletion zone removes at once the fluid that enters it, and lists it.
@@ -169,7 +197,7 @@ fn bad_inlets_and_outlets_are_refused_with_the_key() {
     refused("type = \"outflow\"", "type = \"deletion\"", "outlet[0].pressure", "no pressure");
     let incompressible = format!("{text}\n[solver]\nmethod = \"dfsph\"\n");
     let error = Scene::parse(&incompressible, "test").map(|_| ()).unwrap_err().to_string();
-    assert!(error.contains("inlet[0]") && error.contains("wcsph"), "{error}");
+    assert!(error.contains("outlet[0].type") && error.contains("deletion zone"), "{error}");
     refused("channel_section = 0.06", "channel_section = 0.5", "analysis.channel_section", "outside the domain");
 }
 
