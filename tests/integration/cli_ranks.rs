@@ -2,8 +2,6 @@
 //! files of the serial run, byte for byte, restarts across rank counts, and
 //! stops every rank with one message when one fails.
 
-use std::process::Command;
-
 use crate::common::{DAM_BREAK, assert_same_files, run_into, sph};
 
 #[test]
@@ -146,7 +144,7 @@ fn what_cannot_run_on_several_ranks_is_refused() {
 #[cfg(not(feature = "mpi"))]
 #[test]
 fn copies_started_by_mpirun_without_mpi_are_refused() {
-    let out = Command::new(env!("CARGO_BIN_EXE_sph"))
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_sph"))
         .args(["run", "dam-break-2d", "--out", "never-written"])
         .env("OMPI_COMM_WORLD_SIZE", "4")
         .output()
