@@ -121,15 +121,14 @@ impl<const D: usize> Body<D> {
     }
 
     /// The acceleration of the body point now at `x` that the wall pressure
-    /// takes (Adami et al. 2012, eq. 27): a prescribed motion's. A floating
-    /// body's would be that of the load the pressure itself makes: taken from
-    /// the last step it closes a loop whose gain exceeds one for a light body
-    /// (a floating box of half the water's density then rocks itself over a
-    /// degree within a second at dx = 0.01 m), so its walls are taken at rest.
+    /// takes (Adami et al. 2012, eq. 27): a prescribed motion's, or a floating
+    /// body's from the loads it has taken ([`Rigid::take_load`], relaxed so
+    /// that the loop through its own wall pressure converges).
     pub fn wall_acceleration_at(&self, x: Vector<D>) -> Vector<D> {
         match &self.kind {
             BodyKind::Moving { pose, .. } => pose.acceleration_at(x),
-            BodyKind::Still | BodyKind::Floating(_) => Vector::zeros(),
+            BodyKind::Floating(rigid) => rigid.point_acceleration(x),
+            BodyKind::Still => Vector::zeros(),
         }
     }
 

@@ -10,6 +10,17 @@
 //! orientation by the exact rotation of `ω dt` (a unit quaternion, kept
 //! unit). Fixed axes hold the components of `V` or `ω` at zero (a body in
 //! heave only: `x` and `rz` fixed).
+//!
+//! The body's acceleration enters the pressure of its own walls (Adami et
+//! al. 2012, eq. 27), and that pressure makes the load that accelerates it:
+//! taken from the last load alone, the loop's gain is the ratio of the added
+//! mass of the fluid to the body's, above one for light bodies. Each new load
+//! therefore relaxes the acceleration rather than replacing it,
+//! `a ← (a_load + r a) / (1 + r)` with `r = ρ_fluid/ρ_body`: the body's
+//! equation with an artificial added mass `r M` (and `r I`) on both sides
+//! (Förster et al. 2007; Idelsohn et al. 2009), which changes no steady
+//! acceleration and keeps the loop's gain `(r M − M_a)/((1 + r) M)` inside
+//! (−1, 1) for any added mass `M_a` below `(1 + 2r) M`.
 
 use super::quaternion::{Quaternion, apply, apply_transposed, cross, from3, to3};
 use crate::math::Vector;
@@ -54,6 +65,13 @@ pub struct Rigid<const D: usize> {
     pub velocity: Vector<D>,
     /// The angular velocity (rad/s, world frame; z only in 2D).
     pub angular_velocity: [f64; 3],
+    /// The centre's acceleration from the loads so far (relaxed).
+    pub acceleration: Vector<D>,
+    /// The angular acceleration from the loads so far (rad/s², world frame; relaxed).
+    pub angular_acceleration: [f64; 3],
+    /// The relaxation `r` of each new load's acceleration (the artificial
+    /// added mass over the body's mass, `ρ_fluid/ρ_body`; 0: none).
+    pub relaxation: f64,
 }
 
 impl<const D: usize> Rigid<D> {
@@ -68,7 +86,36 @@ impl<const D: usize> Rigid<D> {
             orientation: Quaternion::IDENTITY,
             velocity: Vector::zeros(),
             angular_velocity: [0.0; 3],
+            acceleration: Vector::zeros(),
+            angular_acceleration: [0.0; 3],
+            relaxation: 0.0,
         }
+    }
+
+    /// Takes a new load: its accelerations under gravity `g` relax the
+    /// body's (`a ← (a_load + r a) / (1 + r)`, see the module's notes).
+    pub fn take_load(&mut self, load: &Load<D>, g: Vector<D>) {
+        let (a, alpha) = self.accelerations(load, g);
+        let r = self.relaxation;
+        self.acceleration = (a + self.acceleration * r) * (1.0 / (1.0 + r));
+        for (mine, new) in self.angular_acceleration.iter_mut().zip(alpha) {
+            *mine = (new + r * *mine) / (1.0 + r);
+        }
+    }
+
+    /// `V ← V + a dt`, `ω ← ω + α dt` with the accelerations of the loads taken.
+    pub fn kick_taken(&mut self, dt: f64) {
+        self.velocity += self.acceleration * dt;
+        for (w, al) in self.angular_velocity.iter_mut().zip(self.angular_acceleration) {
+            *w += al * dt;
+        }
+    }
+
+    /// The acceleration of the body point now at `x` with the accelerations
+    /// of the loads taken: `a + α × r + ω × (ω × r)`.
+    pub fn point_acceleration(&self, x: Vector<D>) -> Vector<D> {
+        let (r, w) = (to3(x - self.centre), self.angular_velocity);
+        self.acceleration + from3(cross(self.angular_acceleration, r)) + from3(cross(w, cross(w, r)))
     }
 
     /// The centre's acceleration and the angular acceleration under `load`
@@ -216,6 +263,49 @@ mod tests {
         assert!((e / e0 - 1.0).abs() < 1e-3, "energy {e} vs {e0}");
         let dl = ((l[0] - l0[0]).powi(2) + (l[1] - l0[1]).powi(2) + (l[2] - l0[2]).powi(2)).sqrt();
         assert!(dl < 1e-3 * 4.0, "angular momentum {l:?} vs {l0:?}");
+    }
+
+    /// The loop through the body's own wall pressure, as a load that falls
+    /// by the added mass `M_a` times the acceleration last taken: relaxed by
+    /// `r = ρ_fluid/ρ_body` it converges to the coupled body's acceleration
+    /// `(F₀ + M g)/(M + M_a)` for `M_a` below `(1 + 2r) M`; taken whole
+    /// (`r = 0`) it diverges once `M_a > M`.
+    #[test]
+    fn relaxed_loads_converge_through_the_added_mass_loop() {
+        let g = Vector::new([0.0, -9.81]);
+        let (mass, f0) = (2.0, 30.0);
+        let run = |relaxation: f64, added: f64| {
+            let mut body = Rigid::at_rest(mass, diagonal(0.0, 0.0, 1.0), Vector::zeros(), Fixed::default());
+            body.relaxation = relaxation;
+            for _ in 0..400 {
+                let load = Load { force: Vector::new([0.0, f0 - added * body.acceleration[1]]), torque: [0.0; 3] };
+                body.take_load(&load, g);
+            }
+            body.acceleration[1]
+        };
+        for added in [0.5, 2.0, 8.0, 9.5] {
+            let coupled = (f0 + mass * g[1]) / (mass + added);
+            let a = run(2.0, added);
+            assert!((a - coupled).abs() < 1e-9 * coupled.abs(), "M_a = {added}: {a} vs {coupled}");
+        }
+        assert!(!(run(2.0, 10.5).abs() < 1e3), "beyond (1 + 2r) M the loop diverges");
+        assert!((run(0.0, 3.0) / ((f0 + mass * g[1]) / 5.0) - 1.0).abs() > 1.0, "whole loads diverge");
+        assert!((run(0.0, 1.5) / ((f0 + mass * g[1]) / 3.5) - 1.0).abs() < 1e-9, "below M they converge");
+        // A constant load is taken at its own acceleration.
+        let mut body = Rigid::at_rest(mass, diagonal(0.0, 0.0, 1.0), Vector::zeros(), Fixed::default());
+        body.relaxation = 2.0;
+        let load = Load { force: Vector::new([4.0, 0.0]), torque: [0.0, 0.0, 3.0] };
+        for _ in 0..200 {
+            body.take_load(&load, g);
+        }
+        assert!((body.acceleration - Vector::new([2.0, -9.81])).norm() < 1e-12, "{:?}", body.acceleration);
+        assert!((body.angular_acceleration[2] - 3.0).abs() < 1e-12);
+        body.kick_taken(0.5);
+        assert!((body.velocity - Vector::new([1.0, -4.905])).norm() < 1e-12);
+        assert!((body.angular_velocity[2] - 1.5).abs() < 1e-12);
+        // A point at r = (1, 0) of a body spun at ω = 1.5 with α = 3: a + α × r + ω × (ω × r).
+        let p = body.point_acceleration(Vector::new([1.0, 0.0]));
+        assert!((p - Vector::new([2.0 - 2.25, -9.81 + 3.0])).norm() < 1e-12, "{p:?}");
     }
 
     #[test]

@@ -472,7 +472,9 @@ fn body_kind<const D: usize>(
         let density = floating.density.unwrap_or_else(|| floating.mass.unwrap_or(0.0) / props.volume);
         let fixed = floating.fixed_axes(D).map_err(|why| BuildError::Motion { key, why })?;
         let inertia = props.inertia_per_density.map(|row| row.map(|x| x * density));
-        return Ok(Some(BodyKind::Floating(Rigid::at_rest(density * props.volume, inertia, props.centre, fixed))));
+        let mut rigid = Rigid::at_rest(density * props.volume, inertia, props.centre, fixed);
+        rigid.relaxation = scene.particles.rest_density / density;
+        return Ok(Some(BodyKind::Floating(rigid)));
     }
     if let Some(motion) = &w.motion {
         let key = format!("wall[{i}].motion");

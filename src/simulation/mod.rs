@@ -622,14 +622,24 @@ impl<const D: usize> Simulation<D> {
         })
     }
 
-    /// Kicks the floating bodies by their loads and gravity over `dt`; their
-    /// particles take the new velocities (where they are).
-    fn kick_bodies(&mut self, dt: f64) {
+    /// The floating bodies take their new loads under gravity
+    /// ([`Rigid::take_load`](crate::bodies::Rigid::take_load)).
+    pub(crate) fn take_loads(&mut self) {
         let g = self.model.gravity;
+        for body in &mut self.bodies {
+            if let crate::bodies::BodyKind::Floating(rigid) = &mut body.kind {
+                rigid.take_load(&body.load, g);
+            }
+        }
+    }
+
+    /// Kicks the floating bodies by the accelerations of their loads over
+    /// `dt`; their particles take the new velocities (where they are).
+    fn kick_bodies(&mut self, dt: f64) {
         let mut any = false;
         for body in &mut self.bodies {
             if let crate::bodies::BodyKind::Floating(rigid) = &mut body.kind {
-                rigid.kick(&body.load, g, dt);
+                rigid.kick_taken(dt);
                 any = true;
             }
         }

@@ -502,6 +502,7 @@ fn body_loads<K: Kernel, const D: usize>(sim: &mut Simulation<D>, kernel: K, ran
     for (body, load) in sim.bodies.iter_mut().zip(loads) {
         body.load = load;
     }
+    sim.take_loads();
     sim.timings.forces += start.elapsed().as_secs_f64();
 }
 

@@ -111,7 +111,7 @@ impl<const D: usize> Simulation<D> {
         sim.dt = state.dt;
         sim.rates_current = state.rates_current;
         let floating = state.field(FLOATING).unwrap_or_default();
-        let width = 2 * D + 7;
+        let width = 3 * D + 10;
         let count = sim.floating().count();
         if floating.len() != count * width || floating.iter().any(|v| !v.is_finite()) {
             return Err(BuildError::Checkpoint(format!(
@@ -126,6 +126,8 @@ impl<const D: usize> Simulation<D> {
             rigid.orientation = crate::bodies::quaternion::Quaternion(std::array::from_fn(|k| values[D + k]));
             rigid.velocity = Vector::from_fn(|k| values[D + 4 + k]);
             rigid.angular_velocity = std::array::from_fn(|k| values[2 * D + 4 + k]);
+            rigid.acceleration = Vector::from_fn(|k| values[2 * D + 7 + k]);
+            rigid.angular_acceleration = std::array::from_fn(|k| values[3 * D + 7 + k]);
         }
         let loads = state.field(LOADS).unwrap_or_default();
         let width = D + 3;
@@ -170,6 +172,8 @@ fn floating_state<const D: usize>(rigid: &crate::bodies::Rigid<D>) -> Vec<f64> {
     v.extend(rigid.orientation.0);
     v.extend(rigid.velocity.0);
     v.extend(rigid.angular_velocity);
+    v.extend(rigid.acceleration.0);
+    v.extend(rigid.angular_acceleration);
     v
 }
 

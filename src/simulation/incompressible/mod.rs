@@ -526,6 +526,7 @@ impl<const D: usize> Simulation<D> {
             };
         }
         // The floating bodies move by the load of the step's pressure (symplectic Euler, as the fluid).
+        self.take_loads();
         self.kick_bodies(dt);
         let stats = &mut self.solve_stats;
         stats.pressure_iterations = iterations;
