@@ -288,7 +288,8 @@ mod tests {
             let a = run(2.0, added);
             assert!((a - coupled).abs() < 1e-9 * coupled.abs(), "M_a = {added}: {a} vs {coupled}");
         }
-        assert!(!(run(2.0, 10.5).abs() < 1e3), "beyond (1 + 2r) M the loop diverges");
+        let beyond = run(2.0, 10.5);
+        assert!(beyond.is_nan() || beyond.abs() > 1e3, "beyond (1 + 2r) M the loop diverges: {beyond}");
         assert!((run(0.0, 3.0) / ((f0 + mass * g[1]) / 5.0) - 1.0).abs() > 1.0, "whole loads diverge");
         assert!((run(0.0, 1.5) / ((f0 + mass * g[1]) / 3.5) - 1.0).abs() < 1e-9, "below M they converge");
         // A constant load is taken at its own acceleration.
