@@ -1,6 +1,7 @@
 //! Bodies and their loads: the fluid's force on a body against the fluid's
 //! own momentum change (Newton's third law, to round-off), Archimedes' force
-//! on a body at rest, and a floating box against Archimedes' draft; the same
+//! on a body at rest, and a floating box (2D) and cube (3D) against
+//! Archimedes' draft; the same
 //! bits on any number of ranks and across a restart.
 
 use sph::bodies::BodyKind;
@@ -232,6 +233,82 @@ fn a_floating_box_floats_level_at_its_archimedes_draft() {
     println!("draft {draft:.4} m (Archimedes 0.05 m), |angle| ≤ {angle:.2e}°, heave ±{early:.4} m → ±{late:.4} m");
     assert!((draft / 0.05 - 1.0).abs() < 0.05, "draft {draft} m");
     assert!(angle < 1.0, "angle {angle}°");
+    assert!(late < 0.8 * early, "the heave does not decay: ±{early} m then ±{late} m");
+}
+
+/// A cube mesh 0.15 m wide of density 500 kg/m³ released with its bottom at
+/// the surface of water 0.3 m deep in a tank 0.6 m square (dx = 0.0375 m,
+/// the cube 4 particles wide): over 1 ≤ t ≤ 2 s its mean draft is within 5%
+/// of Archimedes' 0.075 m (the water risen by the displaced volume over the
+/// tank's area), it stays level and centred, and its heave decays.
+#[test]
+fn a_floating_cube_floats_level_at_its_archimedes_draft_in_3d() {
+    let dir = tempfile::tempdir().unwrap();
+    let cube = dir.path().join("cube.obj");
+    std::fs::write(&cube, CUBE_OBJ).unwrap();
+    let text = format!(
+        r#"
+        dimension = 3
+        end_time = 2.0
+        gravity = [0.0, 0.0, -9.81]
+        [particles]
+        spacing = 0.0375
+        kernel = "wendland-c2"
+        [domain]
+        min = [-0.1, -0.1, -0.1]
+        max = [0.7, 0.7, 0.8]
+        [[fluid]]
+        min = [0.0, 0.0, 0.0]
+        max = [0.6, 0.6, 0.3]
+        hydrostatic = true
+        [[container]]
+        inner_min = [0.0, 0.0, 0.0]
+        inner_max = [0.6, 0.6, 0.6]
+        open_top = true
+        [[wall]]
+        name = "cube"
+        mesh = {{ file = {:?}, scale = 0.15, translate = [0.225, 0.225, 0.3] }}
+        floating = {{ density = 500.0 }}
+        [equation_of_state]
+        type = "tait"
+        sound_speed = 20.0
+        [density]
+        method = "continuity"
+        diffusion = 0.1
+        [viscosity]
+        type = "artificial"
+        alpha = 0.02
+        "#,
+        cube.display().to_string()
+    );
+    let mut sim = Simulation::<3>::from_scene(&parse(&text)).unwrap();
+    let mut record = Vec::new();
+    while sim.time < 2.0 * (1.0 - 1e-12) {
+        sim.step(2.0).unwrap_or_else(|e| panic!("{e}"));
+        let frame = sim.bodies[0].frame();
+        let q = frame.orientation.0;
+        let tilt = 2.0 * (q[1] * q[1] + q[2] * q[2]).sqrt().min(1.0).asin().to_degrees();
+        record.push((sim.time, frame.centre, tilt));
+    }
+    let window = |from: f64, to: f64| record.iter().filter(move |r| r.0 >= from && r.0 <= to);
+    let heave = |from: f64, to: f64| {
+        let (lo, hi) =
+            window(from, to).fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), r| (l.min(r.1[2]), h.max(r.1[2])));
+        0.5 * (hi - lo)
+    };
+    let n = window(1.0, 2.0).count() as f64;
+    let mean_z = window(1.0, 2.0).map(|r| r.1[2]).sum::<f64>() / n;
+    // The water rises by 0.15² T / 0.6²; the centre is 0.075 m above the bottom.
+    let draft = (0.3 - (mean_z - 0.075)) / (1.0 - 0.15 * 0.15 / 0.36);
+    let tilt = record.iter().map(|r| r.2).fold(0.0, f64::max);
+    let off_centre = record.iter().map(|r| (r.1[0] - 0.3).abs().max((r.1[1] - 0.3).abs())).fold(0.0, f64::max);
+    let (early, late) = (heave(0.2, 1.0), heave(1.0, 2.0));
+    println!(
+        "draft {draft:.4} m (Archimedes 0.075 m), tilt ≤ {tilt:.2e}°, off centre {off_centre:.1e} m, heave ±{early:.4} m → ±{late:.4} m"
+    );
+    assert!((draft / 0.075 - 1.0).abs() < 0.05, "draft {draft} m");
+    assert!(tilt < 1.0, "tilt {tilt}°");
+    assert!(off_centre < 1e-3, "the cube drifts {off_centre} m off the centre");
     assert!(late < 0.8 * early, "the heave does not decay: ±{early} m then ±{late} m");
 }
 
