@@ -540,7 +540,7 @@ fn run_in<const D: usize>(
         );
         if whole.cleared > 0 {
             println!(
-                "{} fluid points left out: in a mesh wall, or within half a spacing of its surface and a spacing of its particles",
+                "{} fluid points left out: in a mesh wall or within half a spacing of its surface and a spacing of its particles, or within 3/4 of a spacing of a box wall's particles",
                 whole.cleared
             );
         }

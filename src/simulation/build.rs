@@ -522,8 +522,9 @@ fn solid(side: SolidSide) -> Solid {
 
 /// The lattice points of a fluid block (its box, or its mesh's inside cut by
 /// its box if it has one; below its plane if it has one) and how many of
-/// those were left out for lying in a mesh wall's solid or within half a
-/// spacing of its surface.
+/// those were left out: in a mesh wall's solid or within half a spacing of
+/// its surface (a wall particle closer than a spacing), or closer than three
+/// quarters of a spacing to a box wall's or a container's particle.
 fn fluid_points<const D: usize>(
     scene: &Scene,
     block: &FluidBlock,
@@ -562,6 +563,17 @@ fn fluid_points<const D: usize>(
             (0..points.len()).map(|k| (clear[k] || !close[k]) && inside[k] == (side == Solid::Outside)).collect();
         let mut flags = keep.into_iter();
         points.retain(|_| flags.next().unwrap_or(false));
+    }
+    // Box walls and containers sit on their own lattice, which need not be
+    // the fluid's: fluid within three quarters of a spacing of one of their
+    // particles overlaps the wall (the fluid's top row and a box's bottom
+    // row at a spacing that divides neither's height) and is left out; on
+    // one lattice the nearest are a spacing apart.
+    for region in scene.wall_regions() {
+        let (lo, hi) = (vector::<D>(&region.min), vector::<D>(&region.max));
+        let close = near_any(&points, &fill_box(lo, hi, dx), 0.75 * dx);
+        let mut flags = close.into_iter();
+        points.retain(|_| !flags.next().unwrap_or(false));
     }
     let left_out = before - points.len();
     (points, left_out)

@@ -293,8 +293,9 @@ pub struct Simulation<const D: usize> {
     pub removed: Vec<u64>,
     /// The bodies: named, moving and floating walls, with their loads.
     pub bodies: Vec<crate::bodies::Body<D>>,
-    /// Fluid points the set-up left out for lying in a mesh wall's solid, or
-    /// within half a spacing of its surface and a spacing of its particles.
+    /// Fluid points the set-up left out: in a mesh wall's solid or within
+    /// half a spacing of its surface and a spacing of its particles, or
+    /// within three quarters of a spacing of a box wall's particles.
     pub cleared: usize,
     /// Whether `acceleration` etc. hold the rates of the current state.
     pub(crate) rates_current: bool,

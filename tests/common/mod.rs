@@ -77,3 +77,30 @@ pub fn run_to<const D: usize>(sim: &mut sph::simulation::Simulation<D>, end: f64
         sim.step(end).unwrap_or_else(|e| panic!("{e}"));
     }
 }
+
+/// The built-in 2D scene `name` at dx = 0.04 m with solver `method`, run to
+/// t = 0.2 s straight and again from its state saved after `steps` steps:
+/// the straight run and the continued one, to compare.
+pub fn straight_and_continued(
+    name: &str,
+    method: &str,
+    steps: usize,
+) -> (sph::simulation::Simulation<2>, sph::simulation::Simulation<2>) {
+    use sph::simulation::Simulation;
+    let solver = format!("method = \"{method}\"");
+    let scene = built_in(
+        name,
+        &[("spacing = 0.01 ", "spacing = 0.04 "), ("[output]", &format!("[solver]\n{solver}\n\n[output]"))],
+    );
+    let text = toml::to_string(&scene).unwrap();
+    let end = 0.2;
+    let mut straight = Simulation::<2>::from_scene(&scene).unwrap();
+    run_to(&mut straight, end);
+    let mut first = Simulation::<2>::from_scene(&scene).unwrap();
+    for _ in 0..steps {
+        first.step(end).unwrap();
+    }
+    let mut continued = Simulation::<2>::from_state(&first.to_state(&text, 0, end), &scene).unwrap();
+    run_to(&mut continued, end);
+    (straight, continued)
+}

@@ -61,6 +61,26 @@ fn a_polygon_fluid_places_the_particles_of_its_box() {
     assert_eq!(polygon.cleared, 0);
 }
 
+/// Box walls keep the fluid off as mesh walls do: at dx = 0.04 m the water
+/// 0.5 m deep of `floating-box-2d` fills 13 rows to y = 0.50 m and the box
+/// above it starts its particles at y = 0.52 m; the five fluid points on the
+/// box's bottom face (half a spacing below its particles) are left out and
+/// counted, and no fluid particle is closer than a spacing to a wall
+/// particle (the fluid beside the box's lower corners is √5/2 spacings from
+/// them).
+#[test]
+fn box_walls_leave_out_the_fluid_on_their_faces() {
+    let scene = built_in("floating-box-2d", &[("spacing = 0.01 ", "spacing = 0.04 ")]);
+    let sim = Simulation::<2>::from_scene(&scene).unwrap();
+    let dx = 0.04;
+    assert_eq!(sim.cleared, 5);
+    let walls: Vec<Vector<2>> = walls(&sim).into_iter().map(|i| sim.particles.position[i]).collect();
+    for x in fluid(&sim) {
+        let nearest = walls.iter().map(|w| (*w - x).norm()).fold(f64::INFINITY, f64::min);
+        assert!(nearest > dx * (1.0 - 1e-9), "fluid at {x:?} is {nearest} m from a wall particle");
+    }
+}
+
 /// A polygon wall with its solid outside holds the fluid like a container:
 /// its wall particles lie outside the cavity within the layers' depth, with
 /// unit normals pointing back to the surface and the distance to it as
@@ -320,22 +340,7 @@ fn the_wave_tank_on_several_ranks_gives_the_serial_bits() {
 #[test]
 fn a_moving_wall_continues_bit_for_bit_from_its_checkpoint() {
     for method in ["wcsph", "dfsph"] {
-        let solver = format!("method = \"{method}\"");
-        let scene = built_in(
-            "wave-tank-2d",
-            &[("spacing = 0.01 ", "spacing = 0.04 "), ("[output]", &format!("[solver]\n{solver}\n\n[output]"))],
-        );
-        let text = toml::to_string(&scene).unwrap();
-        let end = 0.2;
-        let mut straight = Simulation::<2>::from_scene(&scene).unwrap();
-        run_to(&mut straight, end);
-        let mut first = Simulation::<2>::from_scene(&scene).unwrap();
-        for _ in 0..40 {
-            first.step(end).unwrap();
-        }
-        let state = first.to_state(&text, 0, end);
-        let mut continued = Simulation::<2>::from_state(&state, &scene).unwrap();
-        run_to(&mut continued, end);
+        let (straight, continued) = crate::common::straight_and_continued("wave-tank-2d", method, 40);
         assert_eq!(continued.step, straight.step, "{method}");
         assert!(continued.particles == straight.particles, "{method}: the continued run differs");
     }
@@ -425,5 +430,8 @@ fn the_spheric_obstacle_is_placed_as_published() {
         assert!((0..3).all(|k| lo[k] <= x[k] && x[k] <= hi[k]), "obstacle particle at {:?}", x.0);
     }
     assert!(fluid(&sim).iter().all(|x| x[0] >= 1.992), "the column stands at x ≥ 1.992 m");
-    assert_eq!(sim.cleared, 0);
+    // The column is 1.228 m long, no whole number of these spacings: its last
+    // slice of 25 × 14 points, 0.028 m from the end wall's particles, is left out.
+    assert_eq!(sim.cleared, 350);
+    assert!(fluid(&sim).iter().all(|x| x[0] < 3.2), "the slice against the tank's end is left out");
 }
