@@ -648,15 +648,6 @@ impl Scene {
                     return fail(&key("floating"), "a wall floats or follows a motion, not both".into());
                 }
                 floating.validate(&key("floating"), d)?;
-                if self.solver.method.is_incompressible() {
-                    return fail(
-                        &key("floating"),
-                        format!(
-                            "floating bodies run with solver.method = \"wcsph\", not {}: coupled explicitly to an incompressible solve, a body lighter than the water it moves with is unstable (Causin et al. 2005)",
-                            self.solver.method
-                        ),
-                    );
-                }
                 if w.mesh.is_some() && w.solid == SolidSide::Outside {
                     return fail(&key("solid"), "a floating body is the inside of its mesh: solid = \"inside\"".into());
                 }

@@ -8,7 +8,7 @@ use sph::bodies::BodyKind;
 use sph::math::Vector;
 use sph::simulation::Simulation;
 
-use crate::common::{built_in, parse, run_to};
+use crate::common::{built_in, parse};
 
 /// A unit cube `[0, 1]³` as an OBJ text.
 const CUBE_OBJ: &str = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 0 0 1\nv 1 0 1\nv 0 1 1\nv 1 1 1\n\
@@ -16,9 +16,9 @@ f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n";
 
 /// A free block of fluid `[0, 1]^D` at rest density, with random
 /// velocities, around a square body (a polygon in 2D, a cube mesh in 3D)
-/// of side 0.3, floating with WCSPH and held still with the incompressible
-/// solvers (which float no bodies), no gravity, no other walls, artificial
-/// viscosity (central pair forces, so the torques balance too).
+/// of side 0.3 and density 700 kg/m³, floating, no gravity, no other
+/// walls, artificial viscosity (central pair forces, so the torques balance
+/// too).
 fn stirred_box<const D: usize>(method: &str, cube: &std::path::Path) -> Simulation<D> {
     let body = if D == 2 {
         "points = [[0.35, 0.35], [0.65, 0.35], [0.65, 0.65], [0.35, 0.65]]".to_string()
@@ -41,7 +41,7 @@ fn stirred_box<const D: usize>(method: &str, cube: &std::path::Path) -> Simulati
         [[wall]]
         name = "body"
         mesh = {{ {body} }}
-        {floating}
+        floating = {{ density = 700.0 }}
         [equation_of_state]
         type = "tait"
         sound_speed = 10.0
@@ -56,7 +56,6 @@ fn stirred_box<const D: usize>(method: &str, cube: &std::path::Path) -> Simulati
         one = axes(1.0),
         below = axes(-0.5),
         above = axes(1.5),
-        floating = if method == "wcsph" { "floating = { density = 700.0 }" } else { "" },
     );
     let mut sim = Simulation::<D>::from_scene(&parse(&text)).unwrap();
     // Reproducible pseudo-random velocities of 0.1 m/s.
@@ -84,18 +83,22 @@ fn to3<const D: usize>(v: Vector<D>) -> [f64; 3] {
 /// Newton's third law between the fluid and a body: over a step, the
 /// fluid's momentum change is the body's load times the step, opposite, and
 /// the same for the angular momentum about the body's centre (with no
-/// gravity and fluid-fluid forces that cancel in pairs). Returns the largest
-/// imbalance relative to the load's size.
+/// gravity and fluid-fluid forces that cancel in pairs). With the
+/// incompressible solvers the body's own momentum change over the step is
+/// its load times the step too: it moved with the pressure that made the
+/// load (the coupling inside the solve). Returns the largest imbalance
+/// relative to the load's size.
 fn imbalance<const D: usize>(method: &str, cube: &std::path::Path) -> f64 {
     let mut sim = stirred_box::<D>(method, cube);
     // A first step for the rates (WCSPH kicks with those of the state); steps
     // of 5 ms (an incompressible step's limit would be a tenth of a second).
     sim.step(0.005).unwrap();
     let before = sim.particles.velocity.clone();
+    let body_before = sim.bodies[0].frame();
     sim.step(0.01).unwrap();
     let dt = sim.dt;
     let body = &sim.bodies[0];
-    assert_eq!(matches!(body.kind, BodyKind::Floating(_)), method == "wcsph");
+    let BodyKind::Floating(rigid) = &body.kind else { panic!("{method}: the body does not float") };
     let p = &sim.particles;
     let fluid: Vec<usize> = (0..p.len()).filter(|&i| !sim.wall[i]).collect();
     // WCSPH: the rates the second half-kick used are those the load came from;
@@ -122,11 +125,18 @@ fn imbalance<const D: usize>(method: &str, cube: &std::path::Path) -> f64 {
     }
     let torque_size = body.load.torque.iter().map(|t| t * t).sum::<f64>().sqrt().max(size * 0.3);
     let torque_error = (0..3).map(|k| (torque[k] + body.load.torque[k]).powi(2)).sum::<f64>().sqrt() / torque_size;
+    // The body's kick: M ΔV = F dt (no gravity).
+    let kick_error = if incompressible {
+        let change = (body.frame().velocity - body_before.velocity) * (rigid.mass / dt);
+        (change - body.load.force).norm() / size
+    } else {
+        0.0
+    };
     println!(
-        "{method} {D}D: force {:?}, imbalance {force_error:.2e}, torque imbalance {torque_error:.2e}",
+        "{method} {D}D: force {:?}, imbalance {force_error:.2e}, torque imbalance {torque_error:.2e}, body kick {kick_error:.2e}",
         body.load.force.0
     );
-    force_error.max(torque_error)
+    force_error.max(torque_error).max(kick_error)
 }
 
 /// The body's load is the reaction to what its particles do to the fluid:
@@ -139,7 +149,10 @@ fn a_body_takes_what_the_fluid_gives_to_round_off() {
     std::fs::write(&cube, CUBE_OBJ).unwrap();
     assert!(imbalance::<2>("wcsph", &cube) < 1e-9);
     assert!(imbalance::<3>("wcsph", &cube) < 1e-9);
-    assert!(imbalance::<2>("dfsph", &cube) < 1e-5);
+    for method in ["dfsph", "iisph", "pcisph"] {
+        assert!(imbalance::<2>(method, &cube) < 1e-5, "{method}");
+    }
+    assert!(imbalance::<3>("dfsph", &cube) < 1e-5);
 }
 
 /// Archimedes on a body at rest in 3D: a box (the shipped SPHERIC obstacle
@@ -206,18 +219,19 @@ fn a_body_at_rest_under_water_takes_the_weight_of_the_water_it_displaces() {
 }
 
 /// The floating box of `floating-box-2d` at a small size (dx = 0.02 m, the
-/// box 10 × 5 particles): over 3 ≤ t ≤ 4 s it floats level (|angle| < 1°),
-/// its mean draft within 5% of Archimedes' 0.05 m (the water risen by the
-/// displaced area over the tank's width), its heave decaying.
-#[test]
-fn a_floating_box_floats_level_at_its_archimedes_draft() {
-    let scene = built_in("floating-box-2d", &[("spacing = 0.01 ", "spacing = 0.02 ")]);
+/// box 10 × 5 particles) with `solver` and `edits` to the scene, to t = 4 s:
+/// how it floats.
+fn floating_box(solver: &str, edits: &[(&str, &str)]) -> Floating {
+    let table = format!("[solver]\nmethod = \"{solver}\"\n\n[output]");
+    let mut all = vec![("spacing = 0.01 ", "spacing = 0.02 "), ("[output]", table.as_str())];
+    all.extend_from_slice(edits);
+    let scene = built_in("floating-box-2d", &all);
     let mut sim = Simulation::<2>::from_scene(&scene).unwrap();
     let mut record = Vec::new();
     while sim.time < 4.0 * (1.0 - 1e-12) {
         sim.step(4.0).unwrap();
         let frame = sim.bodies[0].frame();
-        record.push((sim.time, frame.centre[1], frame.orientation.angle_about_z()));
+        record.push((sim.time, frame.centre[1], frame.orientation.angle_about_z(), frame.velocity[1]));
     }
     let window = |from: f64, to: f64| record.iter().filter(move |r| r.0 >= from && r.0 <= to);
     let heave = |from: f64, to: f64| {
@@ -226,14 +240,76 @@ fn a_floating_box_floats_level_at_its_archimedes_draft() {
     };
     let n = window(3.0, 4.0).count() as f64;
     let mean_y = window(3.0, 4.0).map(|r| r.1).sum::<f64>() / n;
-    // The draft T with the water risen by 0.2 T / 1 m: T = 0.5 + 0.2 T − (y − 0.05).
+    // The box is 0.1 m tall: the draft T with the water risen by 0.2 T / 1 m
+    // puts the centre at y = 0.5 + 0.2 T − T + 0.05.
     let draft = (0.55 - mean_y) / 0.8;
     let angle = window(3.0, 4.0).map(|r| r.2.abs()).fold(0.0, f64::max).to_degrees();
     let (early, late) = (heave(0.5, 1.5), heave(3.0, 4.0));
-    println!("draft {draft:.4} m (Archimedes 0.05 m), |angle| ≤ {angle:.2e}°, heave ±{early:.4} m → ±{late:.4} m");
+    let late_speed = window(3.0, 4.0).map(|r| r.3.abs()).fold(0.0, f64::max);
+    println!(
+        "{solver} {edits:?}: draft {draft:.4} m, |angle| ≤ {angle:.2e}°, heave ±{early:.4} m → ±{late:.4} m, |vy| ≤ {late_speed:.4} m/s over 3–4 s"
+    );
+    Floating { draft, angle, early, late, late_speed }
+}
+
+/// How the box of [`floating_box`] floats.
+struct Floating {
+    /// The mean draft over 3 ≤ t ≤ 4 s (m).
+    draft: f64,
+    /// The largest |angle| over 3 ≤ t ≤ 4 s (degrees).
+    angle: f64,
+    /// Half the heave's range over 0.5–1.5 s (m).
+    early: f64,
+    /// Half the heave's range over 3–4 s (m).
+    late: f64,
+    /// The largest vertical speed over 3–4 s (m/s).
+    late_speed: f64,
+}
+
+/// The floating box with WCSPH: over 3 ≤ t ≤ 4 s it floats level
+/// (|angle| < 1°), its mean draft within 5% of Archimedes' 0.05 m, its heave
+/// decaying.
+#[test]
+fn a_floating_box_floats_level_at_its_archimedes_draft() {
+    let Floating { draft, angle, early, late, .. } = floating_box("wcsph", &[]);
     assert!((draft / 0.05 - 1.0).abs() < 0.05, "draft {draft} m");
     assert!(angle < 1.0, "angle {angle}°");
     assert!(late < 0.8 * early, "the heave does not decay: ±{early} m then ±{late} m");
+}
+
+/// The floating box with the incompressible solvers, the body moving inside
+/// their pressure solves, at the artificial viscosity α = 0.1 that keeps
+/// them still in a tank at rest (at the scene's α = 0.02 their tank at rest
+/// is not still). At this size they miss the scene's bounds a little: the
+/// draft is 2.6–5.3% short and the box rolls to 1.3° (the full size is in
+/// the README); the test holds them to 6% and 2°, its heave decaying.
+#[test]
+fn a_floating_box_floats_at_its_archimedes_draft_with_the_incompressible_solvers() {
+    for solver in ["dfsph", "iisph", "pcisph"] {
+        let Floating { draft, angle, early, late, .. } = floating_box(solver, &[("alpha = 0.02", "alpha = 0.1")]);
+        assert!((draft / 0.05 - 1.0).abs() < 0.06, "{solver}: draft {draft} m");
+        assert!(angle < 2.0, "{solver}: angle {angle}°");
+        assert!(late < 0.5 * early, "{solver}: the heave does not decay: ±{early} m then ±{late} m");
+    }
+}
+
+/// A box ten times lighter than the water (density 100 kg/m³) floats with
+/// DFSPH: the fluid's added mass in heave is many times the body's, and the
+/// body moving with the solve's pressure settles at Archimedes' draft of
+/// 0.01 m, its heave over 3–4 s below half that over 0.5–1.5 s and its speed
+/// below 1.5 cm/s (taking the velocity of the step's start into the solve
+/// instead, 0.68 of it and 2.6 cm/s).
+#[test]
+fn a_light_box_settles_at_its_draft_with_dfsph() {
+    let Floating { draft, angle, early, late, late_speed } = floating_box(
+        "dfsph",
+        &[("alpha = 0.02", "alpha = 0.1"), ("floating = { density = 500.0 }", "floating = { density = 100.0 }")],
+    );
+    // The draft formula of `floating_box` holds for any density.
+    assert!((draft / 0.01 - 1.0).abs() < 0.1, "draft {draft} m");
+    assert!(angle < 1.0, "angle {angle}°");
+    assert!(late < 0.5 * early, "the heave does not settle: ±{early} m then ±{late} m");
+    assert!(late_speed < 0.015, "the box still moves at {late_speed} m/s");
 }
 
 /// A cube mesh 0.15 m wide of density 500 kg/m³ released with its bottom at
@@ -313,44 +389,29 @@ fn a_floating_cube_floats_level_at_its_archimedes_draft_in_3d() {
 }
 
 /// The floating box on several ranks writes the serial checkpoint and body
-/// record, and a state saved mid-run continues bit for bit; the
-/// incompressible solvers refuse it with the reason.
+/// record, with WCSPH and with DFSPH (whose solve moves the body), and a
+/// state saved mid-run continues bit for bit.
 #[test]
 fn a_floating_body_has_the_same_bits_on_any_number_of_ranks_and_across_a_restart() {
     let dir = tempfile::tempdir().unwrap();
-    let args = ["floating-box-2d", "--set", "particles.spacing=0.04", "--end-time", "0.2"];
-    let expected = crate::common::run_into(&dir.path().join("serial"), &args);
-    let mut with_ranks = args.to_vec();
-    with_ranks.extend(["--ranks", "3"]);
-    let found = crate::common::run_into(&dir.path().join("ranks"), &with_ranks);
-    let pick = |files: &[(String, Vec<u8>)], name: &str| files.iter().find(|f| f.0 == name).unwrap().1.clone();
-    for name in ["checkpoint.bin", "bodies.csv"] {
-        assert!(pick(&found, name) == pick(&expected, name), "{name} differs on 3 ranks");
+    for method in ["wcsph", "dfsph"] {
+        let solver = format!("solver.method={method}");
+        let args = ["floating-box-2d", "--set", "particles.spacing=0.04", "--set", &solver, "--end-time", "0.2"];
+        let expected = crate::common::run_into(&dir.path().join(format!("{method}-serial")), &args);
+        let mut with_ranks = args.to_vec();
+        with_ranks.extend(["--ranks", "3"]);
+        let found = crate::common::run_into(&dir.path().join(format!("{method}-ranks")), &with_ranks);
+        let pick = |files: &[(String, Vec<u8>)], name: &str| files.iter().find(|f| f.0 == name).unwrap().1.clone();
+        for name in ["checkpoint.bin", "bodies.csv"] {
+            assert!(pick(&found, name) == pick(&expected, name), "{method}: {name} differs on 3 ranks");
+        }
+        let bodies = String::from_utf8(pick(&expected, "bodies.csv")).unwrap();
+        assert!(bodies.starts_with("t,body,x,y,angle,vx,vy,omega,fx,fy,torque\n"), "{bodies}");
     }
-    let bodies = String::from_utf8(pick(&expected, "bodies.csv")).unwrap();
-    assert!(bodies.starts_with("t,body,x,y,angle,vx,vy,omega,fx,fy,torque\n"), "{bodies}");
 
-    let scene = built_in("floating-box-2d", &[("spacing = 0.01 ", "spacing = 0.04 ")]);
-    let text = toml::to_string(&scene).unwrap();
-    let end = 0.2;
-    let mut straight = Simulation::<2>::from_scene(&scene).unwrap();
-    run_to(&mut straight, end);
-    let mut first = Simulation::<2>::from_scene(&scene).unwrap();
-    for _ in 0..30 {
-        first.step(end).unwrap();
+    for method in ["wcsph", "dfsph"] {
+        let (straight, continued) = crate::common::straight_and_continued("floating-box-2d", method, 30);
+        assert!(continued.particles == straight.particles, "{method}: the continued run differs");
+        assert!(continued.bodies == straight.bodies, "{method}: the continued body differs");
     }
-    let mut continued = Simulation::<2>::from_state(&first.to_state(&text, 0, end), &scene).unwrap();
-    run_to(&mut continued, end);
-    assert!(continued.particles == straight.particles, "the continued run differs");
-    assert!(continued.bodies == straight.bodies, "the continued body differs");
-
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_sph"))
-        .args(["run", "floating-box-2d", "--set", "solver.method=dfsph", "--out"])
-        .arg(dir.path().join("refused"))
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains("wall[0].floating") && stderr.contains("wcsph"), "{stderr}");
-    assert!(!dir.path().join("refused").exists(), "a refused run made its folder");
 }

@@ -38,9 +38,13 @@
 //! of volume `V = dx^D` (the lattice cell it fills: the walls are as deep as
 //! the support, so the Akinci et al. 2012 volume `1/Σ_b W` that makes up for
 //! a single layer is not needed), with pressure mirrored from the fluid
-//! particle (`k_b = k_i`), at rest.
+//! particle (`k_b = k_i`, continued hydrostatically) and their own velocity
+//! in the divergence (a moving wall's, an inlet buffer's). A floating body
+//! moves inside the solves: each iteration gives its particles the velocity
+//! the current pressure's load gives the body ([`coupling`]).
 
 pub mod bender2017;
+pub mod coupling;
 pub mod ihmsen2014;
 mod passes;
 pub mod solenthaler2009;
@@ -53,6 +57,7 @@ use crate::math::Vector;
 use crate::neighbours::NeighbourLists;
 use crate::physics::viscosity::{Viscosity, morris1997};
 use crate::scene::SolverMethod;
+use coupling::Coupling;
 use passes::{First, PairRowMut, PairTable, Pass, PassInputs, PassModel};
 use rayon::prelude::*;
 use std::time::Instant;
@@ -502,7 +507,7 @@ impl<const D: usize> Simulation<D> {
         if method == SolverMethod::Dfsph {
             let start = Instant::now();
             let (iterations, _) =
-                self.solve(kernel, dt, Target::Divergence, bender2017::DIVERGENCE_ITERATION, settings, ranks);
+                self.solve(kernel, dt, Target::Divergence, bender2017::DIVERGENCE_ITERATION, settings, &[], ranks);
             self.solve_stats.divergence_iterations = iterations;
             self.timings.divergence_solve += start.elapsed().as_secs_f64();
         }
@@ -516,7 +521,9 @@ impl<const D: usize> Simulation<D> {
         });
         self.timings.integrate += start.elapsed().as_secs_f64();
         let start = Instant::now();
-        let (iterations, error) = self.solve(kernel, dt, Target::Density, iteration(method), settings, ranks);
+        // The floating bodies move with the pressure of the solve (`coupling`).
+        let (iterations, error) =
+            self.solve(kernel, dt, Target::Density, iteration(method), settings, &viscous_loads, ranks);
         let pressure_loads = self.pressure_loads(kernel, ranks);
         ranks.detach_ghosts(self);
         for ((body, viscous), pressure) in self.bodies.iter_mut().zip(viscous_loads).zip(pressure_loads) {
@@ -525,9 +532,6 @@ impl<const D: usize> Simulation<D> {
                 torque: std::array::from_fn(|k| viscous.torque[k] + pressure.torque[k]),
             };
         }
-        // The floating bodies move by the load of the step's pressure (symplectic Euler, as the fluid).
-        self.take_loads();
-        self.kick_bodies(dt);
         let stats = &mut self.solve_stats;
         stats.pressure_iterations = iterations;
         stats.density_error = error;
@@ -615,7 +619,11 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// One projected Jacobi solve; the velocities become those of its last
-    /// iterate. Returns the iterations taken and the final mean compression.
+    /// iterate, and the floating bodies', under `other_loads` (per body,
+    /// none if empty) besides the solve's pressure, those of its last
+    /// pressure ([`coupling`]). Returns the iterations taken and the final
+    /// mean compression.
+    #[allow(clippy::too_many_arguments)]
     fn solve<K: Kernel>(
         &mut self,
         kernel: K,
@@ -623,6 +631,7 @@ impl<const D: usize> Simulation<D> {
         target: Target,
         how: Iteration,
         settings: SolveSettings,
+        other_loads: &[crate::bodies::Load<D>],
         ranks: &mut dyn Ranks<D>,
     ) -> (u32, f64) {
         self.fill_inputs();
@@ -656,6 +665,8 @@ impl<const D: usize> Simulation<D> {
             0.0
         };
         let relaxation = self.relaxation(how);
+        let body_gravity = if target == Target::Divergence { Vector::zeros() } else { self.model.gravity };
+        let mut coupling = Coupling::new(self, other_loads, body_gravity);
         let s = &mut self.incompressible;
         s.base.clear();
         s.base.extend_from_slice(&self.particles.velocity);
@@ -663,6 +674,20 @@ impl<const D: usize> Simulation<D> {
         let surface = 1.0 - settings.density_tolerance;
         let mut iterations = 0;
         let error = loop {
+            if let Some(coupling) = &mut coupling {
+                let inputs = PassInputs {
+                    position: &self.particles.position,
+                    velocity: &s.velocity,
+                    volume: &s.volume,
+                    fluid: &s.fluid,
+                    wall_normal: &self.wall_normal,
+                    wall_depth: &self.wall_depth,
+                };
+                let loads = coupling.loads((&self.bodies, &self.particles, self.domain), ranks, |i, j| {
+                    passes::pressure(&model, i, &[j as u32], &inputs, &k, Vector::zeros(), 1.0)
+                });
+                coupling.follow(&loads, dt, &self.particles.position, &mut s.velocity);
+            }
             let inputs = PassInputs {
                 position: &self.particles.position,
                 velocity: &s.velocity,
@@ -688,6 +713,10 @@ impl<const D: usize> Simulation<D> {
                 s.predicted.par_iter_mut().enumerate().for_each(|(i, y)| {
                     *y = if wall[i] { x[i] } else { domain.wrap(x[i] + s.trial[i] * dt) };
                 });
+                // Floating bodies move with their velocity of this pressure.
+                for &(i, _) in coupling.iter().flat_map(|c| &c.particles) {
+                    s.predicted[i] = domain.wrap(x[i] + s.trial[i] * dt);
+                }
                 let density = DensityPass(&model, &self.lists, &inputs, &s.predicted);
                 for_fluid(&density, wall, &mut s.residual[..owned], |_| 0.0);
                 s.residual[..owned].par_iter_mut().for_each(|r| *r -= 1.0);
@@ -733,6 +762,9 @@ impl<const D: usize> Simulation<D> {
         match target {
             Target::Density => self.pressure_stiffness = k,
             Target::Divergence => self.divergence_stiffness = k,
+        }
+        if let Some(coupling) = coupling {
+            coupling.finish(self);
         }
         (iterations, error)
     }
