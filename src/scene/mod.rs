@@ -292,8 +292,9 @@ pub fn load_text(name_or_path: &str) -> Result<(String, String), SceneError> {
 }
 
 /// [`load_text`] with `overrides` applied, each `KEY=VALUE` with `KEY` a
-/// dotted TOML path (`solver.method`, `particles.spacing`) and `VALUE` a TOML
-/// value (a bare word is taken as a string).
+/// dotted TOML path (`solver.method`, `particles.spacing`, and
+/// `wall[0].floating.density` for an entry of an array of tables) and
+/// `VALUE` a TOML value (a bare word is taken as a string).
 pub fn load_text_with(name_or_path: &str, overrides: &[String]) -> Result<(String, String), SceneError> {
     let (text, source) = load_text(name_or_path)?;
     if overrides.is_empty() {
@@ -325,12 +326,29 @@ pub fn load_text_with(name_or_path: &str, overrides: &[String]) -> Result<(Strin
         let (last, tables) = path.split_last().ok_or_else(|| invalid(key, "empty key".into()))?;
         let mut at = &mut table;
         for (depth, name) in tables.iter().enumerate() {
-            let entry = at.entry(name.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+            let here = || tables[..=depth].join(".");
+            // `wall[0]`: an entry of an array of tables the scene has.
+            let entry = match name.strip_suffix(']').and_then(|n| n.split_once('[')) {
+                Some((array, index)) => {
+                    let index: usize = index
+                        .parse()
+                        .map_err(|_| invalid(key, format!("`{}`: the index must be a whole number", here())))?;
+                    let Some(toml::Value::Array(items)) = at.get_mut(array) else {
+                        return Err(invalid(key, format!("`{}`: the scene has no `[[{array}]]` tables", here())));
+                    };
+                    let count = items.len();
+                    items.get_mut(index).ok_or_else(|| {
+                        invalid(
+                            key,
+                            format!("`{}`: the scene has {count} `[[{array}]]` tables, numbered from 0", here()),
+                        )
+                    })?
+                }
+                None => at.entry(name.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new())),
+            };
             at = match entry {
                 toml::Value::Table(t) => t,
-                _ => {
-                    return Err(invalid(key, format!("`{}` is a value, not a table", tables[..=depth].join("."))));
-                }
+                _ => return Err(invalid(key, format!("`{}` is a value, not a table", here()))),
             };
         }
         at.insert(last.to_string(), parsed);

@@ -53,3 +53,24 @@ fn bad_gas_scenes_are_refused_with_the_key() {
     let e = GasScene::load_with("sod-1d", &["gas.flux=3".to_string()]).unwrap_err().to_string();
     assert!(e.contains("flux"), "an unknown key is named: {e}");
 }
+
+/// `--set` reaches an entry of an array of tables by its index, and names
+/// the count when the index is past it.
+#[test]
+fn overrides_reach_array_tables_by_index() {
+    let set =
+        |items: &[&str]| Scene::load_with("floating-box-2d", &items.iter().map(|s| s.to_string()).collect::<Vec<_>>());
+    let (scene, _) = set(&["wall[0].floating.density=200.0"]).unwrap();
+    assert_eq!(scene.wall[0].floating.as_ref().unwrap().density, Some(200.0));
+    let cases: [(&str, &[&str]); 3] = [
+        ("wall[1].name=x", &["wall[1]", "1 `[[wall]]`", "from 0"]),
+        ("wall[a].name=x", &["wall[a]", "whole number"]),
+        ("inlet[0].name=x", &["inlet[0]", "no `[[inlet]]`"]),
+    ];
+    for (item, words) in cases {
+        let e = set(&[item]).unwrap_err().to_string();
+        for w in words {
+            assert!(e.contains(w), "{item}: `{e}` lacks `{w}`");
+        }
+    }
+}
