@@ -1110,15 +1110,6 @@ impl Scene {
                 (OutletKind::Outflow, Some(p)) => finite(&key("pressure"), p)?,
                 _ => {}
             }
-            if outlet.kind == OutletKind::Outflow && self.solver.method.is_incompressible() {
-                return fail(
-                    &key("type"),
-                    format!(
-                        "outflow zones run with solver.method = \"wcsph\", not {}; a deletion zone works with every solver",
-                        self.solver.method
-                    ),
-                );
-            }
             if let Some(b) = self.inlet.iter().position(|n| overlaps(&outlet.min, &outlet.max, &n.min, &n.max)) {
                 return fail(&key("max"), format!("the zone overlaps inlet[{b}]"));
             }

@@ -23,13 +23,16 @@
 //! forces, the Shepard mean of the fluid velocities around it after each
 //! step's rates, which carries the velocity of the fluid upstream into the
 //! zone (a zero-gradient outlet for the velocity); it is removed where it
-//! leaves the zone (WCSPH only). A **deletion zone** removes the fluid that
-//! enters it at once (with every solver; to an incompressible solve its face
-//! is a free surface, p = 0). Either way the removed
+//! leaves the zone. To an incompressible solve the zone's fluid is held
+//! like a wall (its velocity imposed, no pressure found for it) but keeps its
+//! own pressure, the zone's, in its neighbours' forces: a Dirichlet condition.
+//! A **deletion zone** removes the fluid that enters it at once (with every
+//! solver; to an incompressible solve its face is a free surface, p = 0). Either way the removed
 //! particles are listed in [`Simulation::removed`] and counted in the
 //! diagnostics.
 
-use super::Simulation;
+use super::{Ranks, Simulation};
+use crate::fields::FieldMut;
 use crate::kernels::Kernel;
 use crate::math::Vector;
 use crate::scene::{OutletKind, Scene};
@@ -157,6 +160,11 @@ impl<const D: usize> OpenBoundaries<D> {
         self.inlets.iter().find(|n| (n.first..n.first + n.count).contains(&slot))
     }
 
+    /// Whether any outlet is an outflow zone.
+    pub fn has_outflow(&self) -> bool {
+        self.outlets.iter().any(|o| o.kind == OutletKind::Outflow)
+    }
+
     /// The outflow zone fluid at `x` is in, if any.
     pub fn outflow_at(&self, x: Vector<D>) -> Option<&Outlet<D>> {
         self.outlets.iter().find(|o| o.kind == OutletKind::Outflow && o.contains(x))
@@ -232,38 +240,67 @@ impl<const D: usize> Simulation<D> {
         crossed.len()
     }
 
-    /// Gives the owned fluid in the outflow zones the Shepard mean of the
-    /// fluid velocities in its support (itself included), over the lists of
-    /// the rates just computed; the rates of this step used the velocities
-    /// before (the ghosts' copies hold those).
-    pub(crate) fn extend_into_outflow<K: Kernel>(&mut self, kernel: K) {
+    /// Carries the velocity of the fluid upstream into the outflow zones (a
+    /// zero-gradient outlet), layer by layer from the zone's entry: the zone's
+    /// owned fluid with fluid outside the zones in its support takes the
+    /// Shepard mean of their velocities, `Σ_j V_j W_ij v_j / Σ_j V_j W_ij`;
+    /// then the zone's fluid beside that first layer takes the mean over both,
+    /// and so on, each layer from those before it over the lists of the rates
+    /// just computed (which used the velocities before). No particle's old
+    /// velocity enters, so the zone holds the fluid's velocity at its entry
+    /// with no lag while the flow changes: lagging velocities would compress
+    /// the zone. The ghosts take their owners' layers and velocities after
+    /// each layer: the same bits on any number of ranks. Zone fluid that no
+    /// layer reaches keeps its velocity.
+    pub(crate) fn extend_into_outflow<K: Kernel>(&mut self, kernel: K, ranks: &mut dyn Ranks<D>) {
         let open = &self.model.open;
-        if !open.outlets.iter().any(|o| o.kind == OutletKind::Outflow) {
+        if !open.has_outflow() {
             return;
         }
         let w = self.model.scaled_kernel(kernel);
-        let (p, wall, lists, domain) = (&self.particles, &self.wall, &self.lists, self.domain);
-        let owned = p.len() - self.ghosts;
-        let volume = |j: usize| p.mass[j] / p.density[j];
-        let updated: Vec<(usize, Vector<D>)> = (0..owned)
-            .into_par_iter()
-            .filter(|&i| !wall[i] && open.outflow_at(p.position[i]).is_some())
-            .map(|i| {
-                let own = w.w(0.0) * volume(i);
-                let (mut sum, mut weight) = (p.velocity[i] * own, own);
-                for &j in lists.neighbours(i) {
-                    let j = j as usize;
-                    if !wall[j] {
-                        let wj = w.w(domain.separation(p.position[i], p.position[j]).norm()) * volume(j);
-                        sum += p.velocity[j] * wj;
-                        weight += wj;
-                    }
-                }
-                (i, sum / weight)
+        let (n, owned) = (self.particles.len(), self.particles.len() - self.ghosts);
+        // The layer each particle joined: −1 outside the zones, NaN for walls
+        // (which no comparison admits), infinity while not yet reached.
+        let mut layer: Vec<f64> = (0..n)
+            .map(|i| match (self.wall[i], open.outflow_at(self.particles.position[i])) {
+                (true, _) => f64::NAN,
+                (false, Some(_)) => f64::INFINITY,
+                (false, None) => -1.0,
             })
             .collect();
-        for (i, v) in updated {
-            self.particles.velocity[i] = v;
+        let zone: Vec<usize> = (0..owned).filter(|&i| layer[i] == f64::INFINITY).collect();
+        let mut current = 0.0;
+        loop {
+            let (p, lists, domain) = (&self.particles, &self.lists, self.domain);
+            let joining: Vec<(usize, Vector<D>)> = zone
+                .par_iter()
+                .filter(|&&i| layer[i] == f64::INFINITY)
+                .filter_map(|&i| {
+                    let (mut sum, mut weight) = (Vector::zeros(), 0.0);
+                    for &j in lists.neighbours(i) {
+                        let j = j as usize;
+                        if layer[j] < current {
+                            let r = domain.separation(p.position[i], p.position[j]).norm();
+                            let wj = w.w(r) * p.mass[j] / p.density[j];
+                            sum += p.velocity[j] * wj;
+                            weight += wj;
+                        }
+                    }
+                    (weight > 0.0).then(|| (i, sum / weight))
+                })
+                .collect();
+            let mut joined = [joining.len() as f64];
+            ranks.max(&mut joined);
+            if joined[0] == 0.0 {
+                break;
+            }
+            for (i, v) in joining {
+                self.particles.velocity[i] = v;
+                layer[i] = current;
+            }
+            ranks.share_field(FieldMut::Scalar(&mut layer));
+            ranks.share_field(FieldMut::Vector(&mut self.particles.velocity));
+            current += 1.0;
         }
     }
 
@@ -271,7 +308,7 @@ impl<const D: usize> Simulation<D> {
     /// pressure, the density of the equation of state at it, and its sound speed.
     pub(crate) fn hold_outflow_pressure(&mut self, sound_speed: &mut [f64]) {
         let (open, eos) = (&self.model.open, self.model.eos);
-        if !open.outlets.iter().any(|o| o.kind == OutletKind::Outflow) {
+        if !open.has_outflow() {
             return;
         }
         let p = &mut self.particles;
@@ -344,6 +381,61 @@ mod tests {
             }
         }
         assert!(!open.came_in(99));
+    }
+
+    /// The shipped channel with its outflow zone held at 0.01 Pa, with `solver` lines.
+    fn channel(solver: &str) -> Simulation<2> {
+        let (_, _, text) = crate::scene::BUILT_IN.iter().find(|b| b.0 == "channel-2d").unwrap();
+        let mut text = text.replace("pressure = 0.0", "pressure = 0.01");
+        if !solver.is_empty() {
+            text = text
+                .replace("[density]\nmethod = \"summation\"", solver)
+                .replace("[equation_of_state]\ntype = \"tait\"\nsound_speed = 0.03", "");
+        }
+        let scene = Scene::parse(&text, "test").unwrap_or_else(|e| panic!("{e}"));
+        Simulation::from_scene(&scene).unwrap()
+    }
+
+    /// A uniform flow runs on through an outflow zone at once, whatever
+    /// velocity the zone's fluid had: each layer of the zone takes the mean
+    /// of those before it (a Shepard mean over the zone's own old
+    /// velocities would lag behind the flow), and the zone holds its pressure.
+    /// The incompressible solves hold it too: the zone's `k = p/ρ₀`.
+    #[test]
+    fn an_outflow_zone_takes_the_velocity_at_its_entry_at_once() {
+        for solver in ["", "[solver]\nmethod = \"dfsph\""] {
+            let mut sim = channel(solver);
+            let u = Vector::new([1e-3, 2e-4]);
+            let open = sim.model.open.clone();
+            let zone: Vec<usize> = (0..sim.particles.len())
+                .filter(|&i| !sim.wall[i] && open.outflow_at(sim.particles.position[i]).is_some())
+                .collect();
+            assert_eq!(zone.len(), 80, "four columns of twenty");
+            for i in (0..sim.particles.len()).filter(|&i| !sim.wall[i]) {
+                sim.particles.velocity[i] = if zone.contains(&i) { Vector::zeros() } else { u };
+            }
+            if solver.is_empty() { sim.compute_rates() } else { sim.incompressible_rates() }.unwrap();
+            for &i in &zone {
+                let v = sim.particles.velocity[i];
+                assert!(
+                    (v - u).norm() <= 1e-15 * u.norm(),
+                    "{solver}: particle {i} at {:?}: {v:?}",
+                    sim.particles.position[i]
+                );
+                assert_eq!(sim.particles.pressure[i], 0.01);
+            }
+            if solver.is_empty() {
+                continue;
+            }
+            let ids: Vec<u64> = zone.iter().map(|&i| sim.particles.id[i]).collect();
+            sim.step(f64::INFINITY).unwrap();
+            let p = &sim.particles;
+            let held: Vec<usize> = (0..p.len()).filter(|&i| ids.contains(&p.id[i])).collect();
+            assert!(held.len() >= 60, "the zone's particles stay a step: {}", held.len());
+            for i in held {
+                assert_eq!(sim.pressure_stiffness[i], 0.01 / 1000.0, "particle {} in the zone", p.id[i]);
+            }
+        }
     }
 
     #[test]

@@ -229,7 +229,7 @@ impl<const D: usize> KernelVisitor for Pass<'_, D> {
         match self {
             Self::Rates(sim, ranks) => {
                 rates(sim, kernel, ranks);
-                sim.extend_into_outflow(kernel);
+                sim.extend_into_outflow(kernel, ranks);
             }
             Self::DensityRates(sim) => density_rates(sim, kernel),
         }

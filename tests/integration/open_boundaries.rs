@@ -48,19 +48,32 @@ fn a_channel_from_an_inlet_to_an_outflow_zone_reaches_poiseuille_flow_with_a_con
     channel_reaches_poiseuille_flow(coarse_channel(&[]), true, "wcsph");
 }
 
-/// The same channel with each incompressible solver, into a deletion zone
-/// (whose face is a free surface, p = 0, to the pressure solve).
+/// The channel's edits for the incompressible solver `method`, and `more`.
+fn incompressible_channel(method: &str, more: &[(&str, &str)]) -> Scene {
+    let solver = format!("[solver]\nmethod = \"{method}\"");
+    let mut edits = vec![
+        ("[density]\nmethod = \"summation\"", solver.as_str()),
+        ("[equation_of_state]\ntype = \"tait\"\nsound_speed = 0.03", ""),
+    ];
+    edits.extend(more);
+    coarse_channel(&edits)
+}
+
+/// The same channel with each incompressible solver: the outflow zone's
+/// fluid is held to the zone's pressure and the velocity upstream.
 #[test]
-fn the_incompressible_solvers_take_the_channel_from_an_inlet_to_a_deletion_zone() {
+fn the_incompressible_solvers_take_the_channel_from_an_inlet_to_an_outflow_zone() {
     for method in ["dfsph", "iisph", "pcisph"] {
-        let solver = format!("[solver]\nmethod = \"{method}\"");
-        let scene = coarse_channel(&[
-            ("type = \"outflow\"\npressure = 0.0", "type = \"deletion\""),
-            ("[density]\nmethod = \"summation\"", &solver),
-            ("[equation_of_state]\ntype = \"tait\"\nsound_speed = 0.03", ""),
-        ]);
-        channel_reaches_poiseuille_flow(scene, false, method);
+        channel_reaches_poiseuille_flow(incompressible_channel(method, &[]), true, method);
     }
+}
+
+/// The incompressible channel into a deletion zone (whose face is a free
+/// surface, p = 0, to the pressure solve).
+#[test]
+fn an_incompressible_channel_runs_into_a_deletion_zone() {
+    let scene = incompressible_channel("dfsph", &[("type = \"outflow\"\npressure = 0.0", "type = \"deletion\"")]);
+    channel_reaches_poiseuille_flow(scene, false, "dfsph");
 }
 
 /// Runs `scene` (the CI-sized channel) and checks its inflow, mass and
@@ -195,9 +208,7 @@ fn bad_inlets_and_outlets_are_refused_with_the_key() {
     refused(inlet, "min = [-0.002, 0.0]\nmax = [0.001, 0.01]\nvelocity = [1e-3, 0.0]", "inlet[0].max", "fluid[0]");
     refused("pressure = 0.0\n", "pressure = nan\n", "outlet[0].pressure", "finite");
     refused("type = \"outflow\"", "type = \"deletion\"", "outlet[0].pressure", "no pressure");
-    let incompressible = format!("{text}\n[solver]\nmethod = \"dfsph\"\n");
-    let error = Scene::parse(&incompressible, "test").map(|_| ()).unwrap_err().to_string();
-    assert!(error.contains("outlet[0].type") && error.contains("deletion zone"), "{error}");
+
     refused("channel_section = 0.06", "channel_section = 0.5", "analysis.channel_section", "outside the domain");
 }
 
