@@ -60,7 +60,8 @@ fn incompressible_channel(method: &str, more: &[(&str, &str)]) -> Scene {
 }
 
 /// The same channel with each incompressible solver: the outflow zone's
-/// fluid is held to the zone's pressure and the velocity upstream.
+/// fluid starts each step from the velocity at the zone's entry and the
+/// zone's pressure.
 #[test]
 fn the_incompressible_solvers_take_the_channel_from_an_inlet_to_an_outflow_zone() {
     for method in ["dfsph", "iisph", "pcisph"] {
@@ -91,7 +92,10 @@ fn channel_reaches_poiseuille_flow(scene: Scene, outflow: bool, what: &str) {
         let p = &sim.particles;
         for i in (0..p.len()).filter(|&i| !sim.wall[i] && in_outlet(p.position[i][0])) {
             assert!(outflow, "{what}: particle {} in the deletion zone", p.id[i]);
-            assert_eq!(p.pressure[i], 0.0, "particle {} in the outflow zone: the zone holds p = 0", p.id[i]);
+            // The incompressible solves start the zone from p = 0 and raise it where it is compressed.
+            if what == "wcsph" {
+                assert_eq!(p.pressure[i], 0.0, "particle {} in the outflow zone: the zone holds p = 0", p.id[i]);
+            }
         }
         if sim.time >= next * (1.0 - 1e-12) {
             masses.push((sim.time, sim.diagnostics().fluid_mass));
@@ -158,37 +162,40 @@ fn a_deletion_zone_removes_what_enters_it() {
 }
 
 /// The channel on three ranks writes the serial run's files, and a state
-/// saved mid-run continues bit for bit.
+/// saved mid-run continues bit for bit, with WCSPH and with DFSPH.
 #[test]
 fn open_boundaries_have_the_same_bits_on_any_number_of_ranks_and_across_a_restart() {
     let dir = tempfile::tempdir().unwrap();
-    let scene = coarse_channel(&[("interval = 0.25", "interval = 0.5"), ("ramp = 20.0", "ramp = 0.0")]);
-    let text = toml::to_string(&scene).unwrap();
-    let path = dir.path().join("channel.toml");
-    std::fs::write(&path, &text).unwrap();
-    let args = [path.to_str().unwrap(), "--end-time", "2.25", "--set", "output.png=none"];
-    let expected = crate::common::run_into(&dir.path().join("serial"), &args);
-    let mut with_ranks = args.to_vec();
-    with_ranks.extend(["--ranks", "3"]);
-    let found = crate::common::run_into(&dir.path().join("ranks"), &with_ranks);
-    crate::common::assert_same_files(&found, &expected, "3 ranks");
-    let diagnostics = &expected.iter().find(|f| f.0 == "diagnostics.csv").unwrap().1;
-    let last = String::from_utf8_lossy(diagnostics).lines().last().unwrap().to_string();
-    let inflow = last.split(',').rev().nth(1).unwrap();
-    assert_eq!(inflow, "20", "in 2.25 s two columns of ten came in: {last}");
+    let edits = [("interval = 0.25", "interval = 0.5"), ("ramp = 20.0", "ramp = 0.0")];
+    for method in ["wcsph", "dfsph"] {
+        let scene = if method == "wcsph" { coarse_channel(&edits) } else { incompressible_channel(method, &edits) };
+        let text = toml::to_string(&scene).unwrap();
+        let path = dir.path().join(format!("{method}.toml"));
+        std::fs::write(&path, &text).unwrap();
+        let args = [path.to_str().unwrap(), "--end-time", "2.25", "--set", "output.png=none"];
+        let expected = crate::common::run_into(&dir.path().join(format!("{method}-serial")), &args);
+        let mut with_ranks = args.to_vec();
+        with_ranks.extend(["--ranks", "3"]);
+        let found = crate::common::run_into(&dir.path().join(format!("{method}-ranks")), &with_ranks);
+        crate::common::assert_same_files(&found, &expected, &format!("{method}, 3 ranks"));
+        let diagnostics = &expected.iter().find(|f| f.0 == "diagnostics.csv").unwrap().1;
+        let last = String::from_utf8_lossy(diagnostics).lines().last().unwrap().to_string();
+        let inflow = last.split(',').rev().nth(1).unwrap();
+        assert_eq!(inflow, "20", "{method}: in 2.25 s two columns of ten came in: {last}");
 
-    let end = 2.25;
-    let mut straight = Simulation::<2>::from_scene(&scene).unwrap();
-    run_to(&mut straight, end);
-    let mut first = Simulation::<2>::from_scene(&scene).unwrap();
-    while first.time < 1.2 {
-        first.step(end).unwrap();
+        let end = 2.25;
+        let mut straight = Simulation::<2>::from_scene(&scene).unwrap();
+        run_to(&mut straight, end);
+        let mut first = Simulation::<2>::from_scene(&scene).unwrap();
+        while first.time < 1.2 {
+            first.step(end).unwrap();
+        }
+        let mut continued = Simulation::<2>::from_state(&first.to_state(&text, 0, end), &scene).unwrap();
+        run_to(&mut continued, end);
+        assert!(continued.particles == straight.particles, "{method}: the continued run differs");
+        assert_eq!(continued.removed, straight.removed);
+        assert_eq!(continued.wall, straight.wall);
     }
-    let mut continued = Simulation::<2>::from_state(&first.to_state(&text, 0, end), &scene).unwrap();
-    run_to(&mut continued, end);
-    assert!(continued.particles == straight.particles, "the continued run differs");
-    assert_eq!(continued.removed, straight.removed);
-    assert_eq!(continued.wall, straight.wall);
 }
 
 /// Inlets and outlets the solver cannot use are refused, naming the key.

@@ -40,10 +40,12 @@
 //! a single layer is not needed), with pressure mirrored from the fluid
 //! particle (`k_b = k_i`, continued hydrostatically) and their own velocity
 //! in the divergence (a moving wall's, an inlet buffer's). The fluid in an
-//! outflow zone is held too: its velocity is the Shepard mean of the fluid's
-//! around it, found after the first pass, and its pressure the zone's, a
-//! Dirichlet condition for its neighbours (no increment of it in the
-//! divergence solve); it is not solved for. A floating body
+//! outflow zone starts each step from the velocity of the fluid at the
+//! zone's entry (found before the first pass, instead of its viscous and
+//! body forces) and each density solve from the zone's pressure, so the zone
+//! holds its pressure wherever it is not compressed; the solves still correct
+//! its compression, which a velocity imposed for the many steps slow fluid
+//! near a wall spends in the zone would let grow. A floating body
 //! moves inside the solves: each iteration gives its particles the velocity
 //! the current pressure's load gives the body ([`coupling`]).
 
@@ -196,17 +198,14 @@ pub(crate) struct Scratch<const D: usize> {
     volume: Vec<f64>,
     /// 1 for fluid, 0 for walls.
     fluid: Vec<f64>,
-    /// Particles the solves hold: walls, and fluid in an outflow zone (its
-    /// velocity imposed, its pressure the zone's).
-    held: Vec<bool>,
     /// The pairs' `V_j ∇W_ij`, found by the first pass.
     pairs: PairTable<D>,
 }
 
-/// The mean of `max(r, 0)` over the fluid the solve is not `held` to, of every rank, its sum exact (the
+/// The mean of `max(r, 0)` over the fluid of every rank, its sum exact (the
 /// same bits whatever the order of the terms and the ranks that hold them).
-fn mean_compression<const D: usize>(residual: &[f64], held: &[bool], ranks: &dyn Ranks<D>) -> f64 {
-    let fluid = || residual.par_iter().zip(held).filter(|(_, w)| !**w);
+fn mean_compression<const D: usize>(residual: &[f64], wall: &[bool], ranks: &dyn Ranks<D>) -> f64 {
+    let fluid = || residual.par_iter().zip(wall).filter(|(_, w)| !**w);
     let mut count = [fluid().count() as u64];
     let mut sum = [crate::comm::par_exact_sum(fluid().map(|(r, _)| r.max(0.0)))];
     ranks.sum(&mut sum, &mut count);
@@ -353,9 +352,11 @@ struct RatesPass<'a, 'r, const D: usize>(&'a mut Simulation<D>, &'a mut (dyn Ran
 impl<const D: usize> KernelVisitor for RatesPass<'_, '_, D> {
     type Output = ();
     fn visit<K: Kernel>(self, kernel: K) {
-        self.0.incompressible_first_pass(kernel);
-        // The outflow zones carry the velocity upstream into them.
+        // The outflow zones carry the velocity upstream into them, before the
+        // first pass, whose viscous forces see it: a step's rates are then a
+        // function of its state.
         self.0.extend_into_outflow(kernel, self.1);
+        self.0.incompressible_first_pass(kernel);
     }
 }
 
@@ -422,13 +423,6 @@ impl<const D: usize> Simulation<D> {
         s.volume.par_extend(p.mass.par_iter().map(|&m| m / rho0));
         s.fluid.clear();
         s.fluid.par_extend(wall.par_iter().map(|&w| if w { 0.0 } else { 1.0 }));
-        s.held.clear();
-        let open = &self.model.open;
-        if open.has_outflow() {
-            s.held.par_extend(p.position.par_iter().zip(wall).map(|(x, &w)| w || open.outflow_at(*x).is_some()));
-        } else {
-            s.held.extend_from_slice(wall);
-        }
         for v in [&mut s.density_ratio, &mut s.diagonal, &mut s.divergence, &mut s.residual] {
             v.resize(n, 0.0);
         }
@@ -500,16 +494,6 @@ impl<const D: usize> Simulation<D> {
                 // p = k ρ²/ρ₀.
                 *pressure = if is_wall { 0.0 } else { k[i] * rho0 * f.density_ratio * f.density_ratio };
             });
-        // The outflow zones hold their pressure.
-        let open = &self.model.open;
-        if open.has_outflow() {
-            let p = &mut self.particles;
-            p.pressure.par_iter_mut().zip(&p.position).zip(&self.wall).for_each(|((pressure, x), &w)| {
-                if let Some(outlet) = open.outflow_at(*x).filter(|_| !w) {
-                    *pressure = outlet.pressure;
-                }
-            });
-        }
         self.timings.density += start.elapsed().as_secs_f64();
     }
 
@@ -680,14 +664,14 @@ impl<const D: usize> Simulation<D> {
         let ratio = if self.dt > 0.0 { self.dt / dt } else { 1.0 };
         let warm = how.warm_start * ratio * ratio;
         k.par_iter_mut().for_each(|k| *k *= warm);
-        // The outflow zones' fluid keeps the zone's pressure (no increment of it
-        // in the divergence solve).
+        // The outflow zones' fluid starts from the zone's pressure, which the
+        // iterations only raise where the zone is compressed.
         let open = &self.model.open;
-        if open.has_outflow() {
+        if open.has_outflow() && target == Target::Density {
             let rho0 = self.model.rest_density;
             k.par_iter_mut().zip(&self.particles.position).zip(&self.wall).for_each(|((k, x), &w)| {
                 if let Some(outlet) = open.outflow_at(*x).filter(|_| !w) {
-                    *k = if target == Target::Density { outlet.pressure / rho0 } else { 0.0 };
+                    *k = k.max(outlet.pressure / rho0);
                 }
             });
         }
@@ -702,7 +686,7 @@ impl<const D: usize> Simulation<D> {
         let s = &mut self.incompressible;
         s.base.clear();
         s.base.extend_from_slice(&self.particles.velocity);
-        let (wall, held) = (&self.wall, &s.held);
+        let wall = &self.wall;
         let surface = 1.0 - settings.density_tolerance;
         let mut iterations = 0;
         let error = loop {
@@ -738,7 +722,7 @@ impl<const D: usize> Simulation<D> {
                 dt,
             };
             let velocity = &s.velocity;
-            for_fluid(&pressure, held, &mut s.trial[..owned], |i| velocity[i]);
+            for_fluid(&pressure, wall, &mut s.trial[..owned], |i| velocity[i]);
             ranks.share_field(FieldMut::Vector(&mut s.trial));
             if how.predicted_positions {
                 let (x, domain) = (&self.particles.position, self.domain);
@@ -750,11 +734,11 @@ impl<const D: usize> Simulation<D> {
                     s.predicted[i] = domain.wrap(x[i] + s.trial[i] * dt);
                 }
                 let density = DensityPass(&model, &self.lists, &inputs, &s.predicted);
-                for_fluid(&density, held, &mut s.residual[..owned], |_| 0.0);
+                for_fluid(&density, wall, &mut s.residual[..owned], |_| 0.0);
                 s.residual[..owned].par_iter_mut().for_each(|r| *r -= 1.0);
             } else {
                 let divergence = TableDivergencePass(&self.lists, &s.pairs, &s.trial);
-                for_fluid(&divergence, held, &mut s.residual[..owned], |_| 0.0);
+                for_fluid(&divergence, wall, &mut s.residual[..owned], |_| 0.0);
                 let (rho, residual) = (&s.density_ratio, &mut s.residual[..owned]);
                 residual.par_iter_mut().enumerate().for_each(|(i, r)| {
                     *r = match target {
@@ -765,7 +749,7 @@ impl<const D: usize> Simulation<D> {
                     };
                 });
             }
-            let error = mean_compression(&s.residual[..owned], &held[..owned], ranks);
+            let error = mean_compression(&s.residual[..owned], &wall[..owned], ranks);
             if (error <= tolerance && iterations >= min_iterations) || iterations >= settings.max_iterations {
                 break error;
             }
@@ -774,7 +758,7 @@ impl<const D: usize> Simulation<D> {
             k[..owned].par_iter_mut().enumerate().for_each(|(i, k)| {
                 let d = if how.prototype_diagonal { prototype } else { diagonal[i] };
                 // Only compressed particles raise their pressure.
-                if !held[i] && d > 0.0 {
+                if !wall[i] && d > 0.0 {
                     *k += scale * residual[i].max(0.0) / d;
                 }
             });
@@ -784,8 +768,8 @@ impl<const D: usize> Simulation<D> {
         if error > tolerance {
             self.solve_stats.unconverged += 1;
         }
-        let (p, held) = (&mut self.particles, &s.held);
-        p.velocity.par_iter_mut().zip(&s.trial).zip(held).for_each(|((v, u), &w)| {
+        let (p, wall) = (&mut self.particles, &self.wall);
+        p.velocity.par_iter_mut().zip(&s.trial).zip(wall).for_each(|((v, u), &w)| {
             if !w {
                 *v = *u;
             }
