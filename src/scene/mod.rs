@@ -73,8 +73,8 @@
 //! [[outlet]]                   # where fluid leaves, counted in diagnostics.csv
 //! min = [0.08, 0.0]
 //! max = [0.082, 0.01]
-//! type = "outflow"             # "outflow" (WCSPH: the pressure held, the velocity the Shepard mean of the fluid
-//!                              # around, removed where it leaves the zone) | "deletion" (removed at once)
+//! type = "outflow"             # "outflow" (the pressure held, the velocity that of the fluid at the zone's
+//!                              # entry, removed where it leaves the zone) | "deletion" (removed at once)
 //! pressure = 0.0               # Pa, outflow only (default: the equation of state's at the rest density)
 //!
 //! [[probe]]                    # sampled into probes.csv (and probes.png) every output.probe_interval
