@@ -20,13 +20,12 @@
 //!
 //! An **outflow zone** is a buffer at the outlet: the fluid in it holds the
 //! zone's pressure (a pressure outlet) and takes, instead of integrating
-//! forces, the Shepard mean of the fluid velocities around it after each
-//! step's rates, which carries the velocity of the fluid upstream into the
-//! zone (a zero-gradient outlet for the velocity); it is removed where it
-//! leaves the zone. To an incompressible solve the zone's fluid is held
-//! like a wall (its velocity imposed, no pressure found for it) but keeps its
-//! own pressure, the zone's, in its neighbours' forces: a Dirichlet condition.
-//! A **deletion zone** removes the fluid that enters it at once (with every
+//! forces, the velocity of the fluid at the zone's entry, carried in layer
+//! by layer with each step's rates (a zero-gradient outlet for the
+//! velocity; see [`Simulation::extend_into_outflow`]); it is removed where it
+//! leaves the zone. An incompressible solve starts the zone's fluid from
+//! that velocity and from the zone's pressure, which it raises only where the
+//! zone is compressed. A **deletion zone** removes the fluid that enters it at once (with every
 //! solver; to an incompressible solve its face is a free surface, p = 0). Either way the removed
 //! particles are listed in [`Simulation::removed`] and counted in the
 //! diagnostics.
