@@ -22,7 +22,7 @@
 //! zone's pressure (a pressure outlet) and takes, instead of integrating
 //! forces, the velocity of the fluid at the zone's entry, carried in layer
 //! by layer with each step's rates (a zero-gradient outlet for the
-//! velocity; see [`Simulation::extend_into_outflow`]); it is removed where it
+//! velocity; see `extend_into_outflow`); it is removed where it
 //! leaves the zone. An incompressible solve starts the zone's fluid from
 //! that velocity and from the zone's pressure, which it raises only where the
 //! zone is compressed. A **deletion zone** removes the fluid that enters it at once (with every
