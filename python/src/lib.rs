@@ -478,7 +478,9 @@ impl PySimulation {
         self.gas_field(py, GasScalar::SoundSpeed, "sound_speeds")
     }
 
-    /// The liquid's diagnostics, as the row `sph run` writes to `diagnostics.csv`.
+    /// The diagnostics, as the row `sph run` writes to `diagnostics.csv`: a
+    /// liquid's, or a gas's energies (the potential energy is self-gravity's,
+    /// zero without it), momentum and particle count.
     fn diagnostics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let dict = PyDict::new(py);
         fn fill<const D: usize>(dict: &Bound<'_, PyDict>, d: sph::simulation::Diagnostics<D>) -> PyResult<()> {
@@ -498,11 +500,32 @@ impl PySimulation {
             dict.set_item("inflow", d.inflow)?;
             Ok(())
         }
+        fn fill_gas<K: sph::kernels::Kernel, const D: usize>(
+            dict: &Bound<'_, PyDict>,
+            g: &sph::gas::GasSimulation<K, D>,
+            dt: f64,
+        ) -> PyResult<()> {
+            let (kinetic, thermal) = g.energies();
+            dict.set_item("t", g.time)?;
+            dict.set_item("dt", dt)?;
+            dict.set_item("kinetic_energy", kinetic)?;
+            dict.set_item("thermal_energy", thermal)?;
+            dict.set_item("potential_energy", g.potential_energy())?;
+            dict.set_item("total_energy", g.total_energy())?;
+            let momentum = g.momentum();
+            for (k, axis) in sph::io::AXES[..D].iter().enumerate() {
+                dict.set_item(format!("momentum_{axis}"), momentum[k])?;
+            }
+            dict.set_item("particles", g.particles.fixed.iter().filter(|f| !**f).count())?;
+            Ok(())
+        }
         match &self.engine {
             Engine::Liquid1(s) => fill(&dict, s.sim.diagnostics())?,
             Engine::Liquid2(s) => fill(&dict, s.sim.diagnostics())?,
             Engine::Liquid3(s) => fill(&dict, s.sim.diagnostics())?,
-            _ => return Err(PyValueError::new_err("diagnostics() is a liquid's; a gas run's are in its run folder")),
+            Engine::Gas1(g) => fill_gas(&dict, &g.gas, self.dt)?,
+            Engine::Gas2(g) => fill_gas(&dict, &g.gas, self.dt)?,
+            Engine::Gas3(g) => fill_gas(&dict, &g.gas, self.dt)?,
         }
         Ok(dict)
     }

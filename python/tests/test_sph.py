@@ -102,6 +102,23 @@ def test_steps_callbacks_and_fields():
         sim.step()
 
 
+def test_a_self_gravitating_gas_reports_its_energies():
+    scene = sph.Scene.load("evrard-3d")
+    scene.set("particles.spacing", 0.2)
+    sim = sph.Simulation(scene)
+    d = sim.diagnostics()
+    # The Evrard sphere's potential energy is -2/3 G M^2/R, less what the
+    # softening and a coarse lattice take.
+    assert d["potential_energy"] == pytest.approx(-2.0 / 3.0, rel=0.05)
+    sim.step()
+    sim.step()
+    d = sim.diagnostics()
+    assert d["t"] == sim.time and d["dt"] == sim.dt > 0
+    assert d["kinetic_energy"] > 0 and d["thermal_energy"] > 0 and d["particles"] == len(sim)
+    total = d["kinetic_energy"] + d["thermal_energy"] + d["potential_energy"]
+    assert d["total_energy"] == pytest.approx(total, rel=1e-12)
+
+
 def test_velocities_are_writable_for_the_fluid_only():
     scene = sph.Scene.load("hydrostatic-2d")
     sim = sph.Simulation(scene)

@@ -107,7 +107,7 @@ impl Reference {
                 let sphere = evrard1988::Sphere { mass: *mass, radius: *radius, energy: *energy, constant };
                 Reference::Evrard { potential_energy: sphere.potential_energy() }
             }
-            InitialGas::Polytrope { mass, radius } => {
+            InitialGas::Polytrope { mass, radius, .. } => {
                 let constant = scene.gravity.as_ref().map_or(1.0, |g| g.constant());
                 Reference::Polytrope { star: lane_emden::Polytrope { mass: *mass, radius: *radius, constant } }
             }
@@ -367,6 +367,25 @@ fn profile<K: Kernel, const D: usize>(
     Ok(line_charts(path, &charts, 2)?)
 }
 
+/// `build`, with a bar (on the lead rank) over the relaxation it reports,
+/// once it reports any; a signal stops the relaxation (before anything is
+/// written).
+fn with_relaxation_bar<T>(lead: bool, message: &str, build: impl FnOnce(&mut dyn FnMut(f64) -> bool) -> T) -> T {
+    const PARTS: u64 = 1000;
+    let mut bar: Option<indicatif::ProgressBar> = None;
+    let built = build(&mut |fraction| {
+        if lead {
+            let bar = bar.get_or_insert_with(|| progress::bar(PARTS, "‰").with_message(message.to_string()));
+            bar.set_position((fraction * PARTS as f64).round() as u64);
+        }
+        !super::signals::stop_requested()
+    });
+    if let Some(bar) = bar {
+        bar.finish_and_clear();
+    }
+    built
+}
+
 /// The conserved totals a run is measured against: the scene's initial
 /// state's, before any restart.
 struct Conserved<const D: usize> {
@@ -383,7 +402,12 @@ fn open_output<'a, K: Kernel, const D: usize>(
     whole: &GasSimulation<K, D>,
     restart_time: Option<f64>,
 ) -> anyhow::Result<(Output<'a>, Conserved<D>)> {
-    let start = if restart_time.is_some() { Some(GasSimulation::<K, D>::from_scene(scene, kernel)?) } else { None };
+    let start = match restart_time {
+        Some(_) => Some(with_relaxation_bar(true, "relaxing the start again for its totals", |progress| {
+            GasSimulation::<K, D>::from_scene_reporting(scene, kernel, progress)
+        })?),
+        None => None,
+    };
     let start = start.as_ref().unwrap_or(whole);
     let conserved = Conserved { energy: start.total_energy(), momentum: start.momentum() };
     let folder = claim_run_folder(job.dir, job.label, job.claim)?;
@@ -414,9 +438,18 @@ fn run_in<K: Kernel, const D: usize>(
     let setup = Instant::now();
     let built = match &state {
         Some(s) => GasDistributed::<_, K, D>::from_state(&comm, s, scene, kernel).map(|run| (run, s.next_frame, s.dt)),
-        None => GasDistributed::<_, K, D>::from_scene(&comm, scene, kernel).map(|run| (run, 0, 0.0)),
+        None => with_relaxation_bar(lead, "relaxing the initial condition", |progress| {
+            GasDistributed::<_, K, D>::from_scene_reporting(&comm, scene, kernel, progress)
+        })
+        .map(|run| (run, 0, 0.0)),
     };
-    let (mut run, mut next_frame, mut dt) = together(comm, built.map_err(anyhow::Error::from))?;
+    let built = built.map_err(|e| match e {
+        sph::gas::GasError::Interrupted => {
+            anyhow::anyhow!("interrupted while relaxing the initial condition, before anything was written")
+        }
+        e => anyhow::Error::from(e),
+    });
+    let (mut run, mut next_frame, mut dt) = together(comm, built)?;
     let reference = together(comm, Reference::of(scene))?;
     let start = run.gather();
     let opened = match &start {

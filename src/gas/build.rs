@@ -68,6 +68,17 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
     /// The simulation a (validated) gas scene describes, with `kernel` (the
     /// scene's `particles.kernel`), at time 0.
     pub fn from_scene(scene: &GasScene, kernel: K) -> Result<Self, GasError> {
+        Self::from_scene_reporting(scene, kernel, &mut |_| true)
+    }
+
+    /// [`from_scene`](Self::from_scene), calling `progress` with the fraction
+    /// done of the relaxation the initial condition may take (a polytrope's);
+    /// it returns whether to go on ([`GasError::Interrupted`] if not).
+    pub fn from_scene_reporting(
+        scene: &GasScene,
+        kernel: K,
+        progress: &mut dyn FnMut(f64) -> bool,
+    ) -> Result<Self, GasError> {
         if scene.dimension != D {
             return Err(GasError::Invalid(format!("a {}D scene run in {D}D", scene.dimension)));
         }
@@ -126,10 +137,12 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
                 let sphere = evrard1988::Sphere { mass: *mass, radius: *radius, energy: *energy, constant };
                 Self::new(kernel, open, settings, same_dimension(sphere.particles(dx, hfact)))
             }
-            InitialGas::Polytrope { mass, radius } => {
+            InitialGas::Polytrope { mass, radius, relaxation } => {
                 let constant = settings.gravity.map_or(1.0, |g| g.constant);
                 let star = lane_emden::Polytrope { mass: *mass, radius: *radius, constant };
-                Self::new(kernel, open, settings, same_dimension(star.particles(dx, hfact)))
+                let mut sim = Self::new(kernel, open, settings, same_dimension(star.particles(dx, hfact)))?;
+                sim.relax(&star.relaxation(*relaxation), progress)?;
+                Ok(sim)
             }
             InitialGas::KelvinHelmholtz { .. } => {
                 let layer = scene

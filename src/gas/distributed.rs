@@ -213,7 +213,20 @@ impl<'c, C: Communicator, K: Kernel, const D: usize> GasDistributed<'c, C, K, D>
     /// whole set, and keeps the particles of its key range, balanced by the
     /// particles' neighbour counts.
     pub fn from_scene(comm: &'c C, scene: &GasScene, kernel: K) -> Result<Self, GasError> {
-        Self::split(comm, GasSimulation::from_scene(scene, kernel)?)
+        Self::from_scene_reporting(comm, scene, kernel, &mut |_| true)
+    }
+
+    /// [`from_scene`](Self::from_scene), calling `progress` with the fraction
+    /// done of the initial condition's relaxation (which every rank runs
+    /// whole, in one process, with the same bits) and stopping it when that
+    /// returns false.
+    pub fn from_scene_reporting(
+        comm: &'c C,
+        scene: &GasScene,
+        kernel: K,
+        progress: &mut dyn FnMut(f64) -> bool,
+    ) -> Result<Self, GasError> {
+        Self::split(comm, GasSimulation::from_scene_reporting(scene, kernel, progress)?)
     }
 
     /// This rank's part of a checkpoint's state, written on any number of

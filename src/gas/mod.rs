@@ -32,6 +32,7 @@
 pub mod balsara1995;
 pub mod build;
 mod distributed;
+pub mod gingold_monaghan1977;
 pub mod morris_monaghan1997;
 pub mod price2008;
 pub mod self_gravity;
@@ -171,6 +172,9 @@ pub enum GasError {
         /// Its message.
         message: String,
     },
+    /// The caller asked the work to stop (a signal, through a progress
+    /// callback).
+    Interrupted,
     /// The run became non-physical (negative energy, non-finite values).
     Unphysical {
         /// Simulated time.
@@ -188,6 +192,7 @@ impl fmt::Display for GasError {
             GasError::Search(e) => write!(f, "neighbour search: {e}"),
             GasError::Elsewhere => write!(f, "another rank failed"),
             GasError::OnRank { rank, message } => write!(f, "rank {rank}: {message}"),
+            GasError::Interrupted => write!(f, "interrupted"),
             GasError::Unphysical { time, what } => write!(f, "at t = {time}: {what}; try a smaller cfl"),
         }
     }

@@ -332,7 +332,8 @@ fn self_gravitating_spheres_start_with_the_potential_energy_of_theory() {
     assert!((w / (-2.0 / 3.0) - 1.0).abs() < 0.01, "Evrard W = {w}");
     let doubled = evrard(&["particles.spacing=0.1", "gravity.constant=2.0"]).potential_energy();
     assert!((doubled / w - 2.0).abs() < 1e-12, "G = 2: W = {doubled} against {w}");
-    let scene = crate::scene::gas::GasScene::load_with("polytrope-3d", &["particles.spacing=0.1".into()]).unwrap().0;
+    let keys = ["particles.spacing=0.1".into(), "initial.relaxation=0".into()];
+    let scene = crate::scene::gas::GasScene::load_with("polytrope-3d", &keys).unwrap().0;
     let star = GasSimulation::<Cubic, 3>::from_scene(&scene, Cubic).unwrap();
     let w = star.potential_energy();
     assert!((w / -0.75 - 1.0).abs() < 0.01, "polytrope W = {w}");
@@ -358,26 +359,31 @@ fn a_self_gravitating_collapse_conserves_energy_and_momentum() {
     assert!(momentum < 1e-12 * scale, "momentum {momentum:.2e} against Σ m|v| = {scale:.2e}");
 }
 
-/// A star in equilibrium stays so: the n = 1 polytrope's central density,
-/// averaged over its oscillation (the lattice is not SPH's equilibrium) in
-/// the second dynamical time, at a small size. (The pressure-driven
-/// conductivity signal, which does not vanish in a star, drained its core's
-/// heat: the core contracted, by 17% in this time.)
+/// A star in equilibrium stays so: the n = 1 polytrope, relaxed onto SPH's
+/// equilibrium (the scene's three dynamical times), keeps its central
+/// density within 2% for two dynamical times at a small size; laid out on
+/// the exact profile without relaxing, it rings more than twice as much.
+/// (The pressure-driven conductivity signal, which does not vanish in a
+/// star, drained its core's heat: the core contracted, by 17% in two
+/// dynamical times.)
 #[test]
 fn a_polytrope_stays_in_equilibrium() {
-    let scene = crate::scene::gas::GasScene::load_with("polytrope-3d", &["particles.spacing=0.12".into()]).unwrap().0;
-    let mut sim = GasSimulation::<Cubic, 3>::from_scene(&scene, Cubic).unwrap();
-    let rho0 = crate::studies::lane_emden::central_density(&sim);
-    let mut later = Vec::new();
-    while sim.time < 2.0 {
-        let next = (sim.time + 0.1).min(2.0);
-        while sim.time < next {
-            sim.step(next).unwrap();
+    let largest_change = |relaxation: &str| {
+        let keys = ["particles.spacing=0.15".to_string(), format!("initial.relaxation={relaxation}")];
+        let scene = crate::scene::gas::GasScene::load_with("polytrope-3d", &keys).unwrap().0;
+        let mut sim = GasSimulation::<Cubic, 3>::from_scene(&scene, Cubic).unwrap();
+        let rho0 = crate::studies::lane_emden::central_density(&sim);
+        let mut worst: f64 = 0.0;
+        while sim.time < 2.0 {
+            let next = (sim.time + 0.1).min(2.0);
+            while sim.time < next {
+                sim.step(next).unwrap();
+            }
+            worst = worst.max((crate::studies::lane_emden::central_density(&sim) / rho0 - 1.0).abs());
         }
-        if sim.time > 1.0 {
-            later.push(crate::studies::lane_emden::central_density(&sim) / rho0);
-        }
-    }
-    let mean = later.iter().sum::<f64>() / later.len() as f64;
-    assert!((mean - 1.0).abs() < 0.05, "the central density's mean over t ∈ (1, 2] is {mean} of its start");
+        worst
+    };
+    let (relaxed, raw) = (largest_change("3"), largest_change("0"));
+    assert!(relaxed < 0.02, "the relaxed star's central density changed by up to {relaxed:.4}");
+    assert!(relaxed < 0.5 * raw, "the central density changed by up to {relaxed:.4} relaxed, {raw:.4} not");
 }

@@ -226,14 +226,14 @@ impl Tree {
             let accepted =
                 2.0 * node.half_side < theta * d && !overlaps && d > node.reach + support.max(node.max_support);
             if accepted {
-                far.push(node);
+                far.push_node(node);
             } else if node.children == 0 {
                 for j in node.start as usize..node.end as usize {
                     let y = self.position[j];
                     // Beyond both supports of every member: a point mass.
                     let beyond = box_distance(&lo, &hi, y) > support.max(self.support[j]);
                     if beyond {
-                        near.push(y, self.mass[j]);
+                        near.push([y[0], y[1], y[2], self.mass[j]]);
                     } else {
                         close.push(j, y, self.mass[j], self.support[j]);
                     }
@@ -298,78 +298,47 @@ fn box_distance(lo: &[f64; 3], hi: &[f64; 3], x: [f64; 3]) -> f64 {
 /// the result is the same bits at every vector width and thread count.
 const LANES: usize = 8;
 
-/// The nodes of a group's interaction list in blocks of [`LANES`], by
-/// component; the last block is padded with massless nodes far away.
+/// Sources of a group's interaction list in blocks of [`LANES`], each block
+/// `F` quantities by lane: the position's three components first, then the
+/// mass, then what else the source carries. The last block is padded with
+/// massless sources far away.
 #[derive(Default)]
-struct Multipoles {
-    blocks: Vec<NodeLanes>,
+struct Lanes<const F: usize> {
+    blocks: Vec<[[f64; LANES]; F]>,
     len: usize,
-}
-
-/// [`LANES`] nodes, by component.
-#[derive(Clone, Copy)]
-struct NodeLanes {
-    x: [f64; LANES],
-    y: [f64; LANES],
-    z: [f64; LANES],
-    mass: [f64; LANES],
-    /// The quadrupole's xx, xy, xz, yy, yz, zz.
-    q: [[f64; LANES]; 6],
 }
 
 /// Where lane padding sits: far from any particle, with `r²` still finite,
 /// so that a massless source there adds exactly nothing.
 const FAR_AWAY: f64 = 1e100;
 
-impl Multipoles {
-    fn push(&mut self, node: &Node) {
+impl<const F: usize> Lanes<F> {
+    /// Appends a source's `F` quantities.
+    fn push(&mut self, values: [f64; F]) {
         let l = self.len % LANES;
         if l == 0 {
-            let far = [FAR_AWAY; LANES];
-            self.blocks.push(NodeLanes { x: far, y: far, z: far, mass: [0.0; LANES], q: [[0.0; LANES]; 6] });
+            self.blocks.push(std::array::from_fn(|k| [if k < 3 { FAR_AWAY } else { 0.0 }; LANES]));
         }
         let Some(block) = self.blocks.last_mut() else { return };
-        block.x[l] = node.centre[0];
-        block.y[l] = node.centre[1];
-        block.z[l] = node.centre[2];
-        block.mass[l] = node.mass;
-        for k in 0..6 {
-            block.q[k][l] = node.quadrupole[k];
+        for (quantity, value) in block.iter_mut().zip(values) {
+            quantity[l] = value;
         }
         self.len += 1;
     }
 }
 
-/// The point masses of a group's interaction list in blocks of [`LANES`],
-/// padded like [`Multipoles`].
-#[derive(Default)]
-struct PointMasses {
-    blocks: Vec<PointLanes>,
-    len: usize,
-}
+/// Accepted nodes: x, y, z, the mass, and the quadrupole's xx, xy, xz, yy,
+/// yz, zz.
+type Multipoles = Lanes<10>;
 
-/// [`LANES`] point masses, by component.
-#[derive(Clone, Copy)]
-struct PointLanes {
-    x: [f64; LANES],
-    y: [f64; LANES],
-    z: [f64; LANES],
-    mass: [f64; LANES],
-}
+/// Particles acting as point masses: x, y, z and the mass.
+type PointMasses = Lanes<4>;
 
-impl PointMasses {
-    fn push(&mut self, x: [f64; 3], mass: f64) {
-        let l = self.len % LANES;
-        if l == 0 {
-            let far = [FAR_AWAY; LANES];
-            self.blocks.push(PointLanes { x: far, y: far, z: far, mass: [0.0; LANES] });
-        }
-        let Some(block) = self.blocks.last_mut() else { return };
-        block.x[l] = x[0];
-        block.y[l] = x[1];
-        block.z[l] = x[2];
-        block.mass[l] = mass;
-        self.len += 1;
+impl Multipoles {
+    /// Appends a node's monopole and quadrupole.
+    fn push_node(&mut self, node: &Node) {
+        let (c, q) = (node.centre, node.quadrupole);
+        self.push([c[0], c[1], c[2], node.mass, q[0], q[1], q[2], q[3], q[4], q[5]]);
     }
 }
 
@@ -423,31 +392,31 @@ fn lane_sums(x: [f64; 3], far: &Multipoles, near: &PointMasses) -> ([f64; 3], f6
     let mut phi = [0.0f64; LANES];
     for b in &far.blocks {
         for l in 0..LANES {
-            let (rx, ry, rz) = (x[0] - b.x[l], x[1] - b.y[l], x[2] - b.z[l]);
-            let q = &b.q;
-            let qx = q[0][l] * rx + q[1][l] * ry + q[2][l] * rz;
-            let qy = q[1][l] * rx + q[3][l] * ry + q[4][l] * rz;
-            let qz = q[2][l] * rx + q[4][l] * ry + q[5][l] * rz;
+            let (rx, ry, rz) = (x[0] - b[0][l], x[1] - b[1][l], x[2] - b[2][l]);
+            let (mass, q) = (b[3][l], [b[4][l], b[5][l], b[6][l], b[7][l], b[8][l], b[9][l]]);
+            let qx = q[0] * rx + q[1] * ry + q[2] * rz;
+            let qy = q[1] * rx + q[3] * ry + q[4] * rz;
+            let qz = q[2] * rx + q[4] * ry + q[5] * rz;
             let rqr = rx * qx + ry * qy + rz * qz;
             let inv = 1.0 / (rx * rx + ry * ry + rz * rz).sqrt();
             let inv2 = inv * inv;
             let inv3 = inv * inv2;
             let inv5 = inv3 * inv2;
             let inv7 = inv5 * inv2;
-            let radial = -b.mass[l] * inv3 - 2.5 * rqr * inv7;
+            let radial = -mass * inv3 - 2.5 * rqr * inv7;
             ax[l] += radial * rx + qx * inv5;
             ay[l] += radial * ry + qy * inv5;
             az[l] += radial * rz + qz * inv5;
-            phi[l] += -b.mass[l] * inv - 0.5 * rqr * inv5;
+            phi[l] += -mass * inv - 0.5 * rqr * inv5;
         }
     }
     for b in &near.blocks {
         for l in 0..LANES {
-            let (rx, ry, rz) = (x[0] - b.x[l], x[1] - b.y[l], x[2] - b.z[l]);
+            let (rx, ry, rz) = (x[0] - b[0][l], x[1] - b[1][l], x[2] - b[2][l]);
             let r2 = rx * rx + ry * ry + rz * rz;
             let inv = 1.0 / r2.sqrt();
             // A source at the particle's own place (itself) adds nothing.
-            let m_inv = if r2 > 0.0 { b.mass[l] * inv } else { 0.0 };
+            let m_inv = if r2 > 0.0 { b[3][l] * inv } else { 0.0 };
             let g = m_inv * inv * inv;
             ax[l] -= g * rx;
             ay[l] -= g * ry;

@@ -47,7 +47,9 @@
 //! # type = "evrard"             # Evrard (1988): a cold sphere of mass (1) and radius (1) with
 //!                               # ρ ∝ 1/r and u = energy (0.05) G M/R, at rest; 3D, with [gravity]
 //! # type = "polytrope"          # the n = 1 polytrope of mass (1) and radius (1) in equilibrium:
-//!                               # ρ ∝ sin(πr/R)/(πr/R), P = Kρ², K = 2GR²/π; 3D, γ = 2, with [gravity]
+//!                               # ρ ∝ sin(πr/R)/(πr/R), P = Kρ², K = 2GR²/π; 3D, γ = 2, with [gravity];
+//!                               # relaxed onto SPH's equilibrium by damped motion for relaxation
+//!                               # (3, in [0, 20]) dynamical times before t = 0
 //!                               # Both stretch a cubic lattice of the unit ball (`spacing`, in
 //!                               # units of the radius) along its radii to the profile's mass.
 //!
@@ -323,6 +325,10 @@ pub enum InitialGas {
         /// The radius `R`.
         #[serde(default = "one")]
         radius: f64,
+        /// How long, in dynamical times, the star relaxes onto SPH's own
+        /// equilibrium by damped motion before t = 0 (0: not at all).
+        #[serde(default = "default_relaxation")]
+        relaxation: f64,
     },
     /// McNally et al.'s shear layer.
     KelvinHelmholtz {
@@ -350,6 +356,11 @@ pub enum InitialGas {
     },
 }
 
+fn default_relaxation() -> f64 {
+    3.0
+}
+/// The longest relaxation of a polytrope, in dynamical times.
+pub const MAX_RELAXATION: f64 = 20.0;
 fn default_evrard_energy() -> f64 {
     0.05
 }
@@ -760,8 +771,14 @@ impl GasScene {
                 self.validate_sphere(*mass, *radius)?;
                 positive("initial.energy", *energy)?;
             }
-            InitialGas::Polytrope { mass, radius } => {
+            InitialGas::Polytrope { mass, radius, relaxation } => {
                 self.validate_sphere(*mass, *radius)?;
+                if !(relaxation.is_finite() && (0.0..=MAX_RELAXATION).contains(relaxation)) {
+                    return fail(
+                        "initial.relaxation",
+                        format!("must be in [0, {MAX_RELAXATION}] dynamical times, got {}", num(*relaxation)),
+                    );
+                }
                 if self.gas.gamma != 2.0 {
                     return fail(
                         "gas.gamma",

@@ -7,6 +7,7 @@
 //! ```
 //! and the dynamical time `√(R³/(GM))` (Chandrasekhar 1939; Price 2012).
 
+use crate::gas::gingold_monaghan1977::Relaxation;
 use crate::gas::{GasParticles, GasSimulation};
 use crate::kernels::Kernel;
 use crate::math::Vector;
@@ -56,10 +57,17 @@ impl Polytrope {
         (self.radius.powi(3) / (self.constant * self.mass)).sqrt()
     }
 
+    /// The damped relaxation onto SPH's equilibrium for `dynamical_times`
+    /// dynamical times, with the damping time [`DAMPING_TIME`] of one.
+    pub fn relaxation(&self, dynamical_times: f64) -> Relaxation {
+        let t = self.dynamical_time();
+        Relaxation { adiabat: self.adiabat(), duration: dynamical_times * t, damping_time: DAMPING_TIME * t }
+    }
+
     /// The particles: a stretched lattice of spacing `spacing·R` before the
-    /// stretch, at rest, with `u = Kρ(r)` of the profile (the solver sets it
-    /// again from the SPH densities, [`crate::gas::GasSimulation::set_adiabat`])
-    /// and first-guess smoothing lengths `hfact (m/ρ)^⅓`.
+    /// stretch, at rest, with `u = Kρ(r)` of the profile and first-guess
+    /// smoothing lengths `hfact (m/ρ)^⅓` (not yet in SPH's equilibrium:
+    /// [`relaxation`](Self::relaxation)).
     pub fn particles(&self, spacing: f64, hfact: f64) -> GasParticles<3> {
         let x = crate::setup::stretched_ball(spacing, self.radius, |f| radius_of_fraction(f) / PI);
         let m = self.mass / x.len() as f64;
@@ -74,6 +82,12 @@ impl Polytrope {
         p
     }
 }
+
+/// The damping time of the relaxation, in dynamical times: about critical
+/// damping, `τ = 1/(2ω)`, for the slowest radial oscillation (a uniform
+/// sphere with `γ = 2` has `ω² = 2GM/R³`; a centrally condensed star rings
+/// faster), so that the faster modes decay as `exp(−2t/t_dyn)`.
+pub const DAMPING_TIME: f64 = 0.25;
 
 /// Particles averaged for [`central_density`].
 pub const CENTRAL_PARTICLES: usize = 32;
