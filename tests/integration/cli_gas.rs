@@ -177,7 +177,8 @@ fn a_self_gravitating_run_reports_its_potential_energy() {
 }
 
 /// Self-gravity's keys are checked: 3D, open boxes, one way to give `G`, θ in
-/// range, γ = 2 for the polytrope, and a [gravity] table for the spheres.
+/// range, γ = 2 and a relaxation in range for the polytrope, and a [gravity]
+/// table for the spheres.
 #[test]
 fn bad_gravity_settings_are_refused() {
     let dir = tempfile::tempdir().unwrap();
@@ -187,6 +188,8 @@ fn bad_gravity_settings_are_refused() {
         (&["run", "evrard-3d", "--set", "gravity.units=\"si\""], "gravity.constant"),
         (&["run", "evrard-3d", "--set", "domain.periodic=[true,true,true]"], "domain.periodic"),
         (&["run", "polytrope-3d", "--set", "gas.gamma=1.6"], "gas.gamma"),
+        (&["run", "polytrope-3d", "--set", "initial.relaxation=-1"], "initial.relaxation"),
+        (&["run", "polytrope-3d", "--set", "initial.relaxation=1e9"], "initial.relaxation"),
         (&["run", "evrard-3d", "--set", "domain.max=[0.5,1,1]"], "domain"),
         (&["run", "sedov-2d", "--set", "gravity.theta=0.5"], "gravity"),
     ];
