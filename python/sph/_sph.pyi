@@ -62,7 +62,9 @@ class Simulation:
     ) -> None:
         """Steps to ``until`` as ``sph run`` does, calling ``callback(sim)`` every ``every`` steps."""
     def diagnostics(self) -> Dict[str, float]:
-        """A liquid's diagnostics, the row ``sph run`` writes to ``diagnostics.csv``."""
+        """The diagnostics, the row ``sph run`` writes to ``diagnostics.csv``: a liquid's, or a
+        gas's kinetic, thermal, potential (self-gravity's) and total energies, momentum and
+        particle count."""
     def __len__(self) -> int: ...
     @property
     def time(self) -> float: ...
