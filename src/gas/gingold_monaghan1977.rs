@@ -30,7 +30,8 @@ pub struct Relaxation {
 }
 
 impl<K: Kernel, const D: usize> GasSimulation<K, D> {
-    /// Relaxes the gas as [`Relaxation`] says (in one process), calling
+    /// Relaxes the gas as [`Relaxation`] says (in one process; a duration of
+    /// 0 only puts it on the adiabat at its SPH densities), calling
     /// `progress` with the fraction done after each step; it returns whether
     /// to go on ([`GasError::Interrupted`] if not).
     pub fn relax(&mut self, relaxation: &Relaxation, progress: &mut dyn FnMut(f64) -> bool) -> Result<(), GasError> {

@@ -326,7 +326,8 @@ pub enum InitialGas {
         #[serde(default = "one")]
         radius: f64,
         /// How long, in dynamical times, the star relaxes onto SPH's own
-        /// equilibrium by damped motion before t = 0 (0: not at all).
+        /// equilibrium by damped motion before t = 0 (0: no motion; the star is
+        /// only put on its adiabat at its SPH densities).
         #[serde(default = "default_relaxation")]
         relaxation: f64,
     },
