@@ -364,8 +364,8 @@ fn a_self_gravitating_collapse_conserves_energy_and_momentum() {
 /// density within 2% for two dynamical times at a small size; laid out on
 /// the exact profile without relaxing, it rings more than twice as much.
 /// (The pressure-driven conductivity signal, which does not vanish in a
-/// star, drained its core's heat: the core contracted, by 17% in two
-/// dynamical times.)
+/// star, drained its core's heat: the core contracted, its mean density over
+/// the second dynamical time 17% above the start at 2 400 particles.)
 #[test]
 fn a_polytrope_stays_in_equilibrium() {
     let largest_change = |relaxation: &str| {
