@@ -27,7 +27,9 @@
 //! conductivity is [`price2008`]'s. Every pair term is antisymmetric, so
 //! momentum is conserved to round-off and the total energy to the
 //! integrator's accuracy (tests). Each particle sums its own neighbours in
-//! the search's fixed order: the same bits for any number of threads.
+//! the order of their ids, found by searches at each particle's own scale
+//! ([`crate::neighbours::for_each_level`]): the same bits for any number of
+//! threads or ranks.
 
 pub mod balsara1995;
 pub mod build;
@@ -42,7 +44,7 @@ use crate::domain::Domain;
 use crate::fields::FieldMut;
 use crate::kernels::{Kernel, ScaledKernel};
 use crate::math::Vector;
-use crate::neighbours::{Method, NeighbourLists, NeighbourSearch, Reach, SearchError, Whole, fill_adaptive_lists_of};
+use crate::neighbours::{NeighbourLists, Reach, SearchError, Whole, fill_adaptive_lists_in_levels};
 use crate::physics::springel_hernquist2002::{
     self as grad_h, Among, SUPPORT_PER_H, SmoothingLengthError, SmoothingLengthSettings, Unsolved,
 };
@@ -647,11 +649,17 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
         let radii: Vec<f64> = p.smoothing_length.iter().map(|h| SUPPORT_PER_H * h).collect();
         let mut largest = [radii[..owned].iter().copied().fold(0.0, f64::max)];
         ranks.max(&mut largest);
-        let listed = NeighbourSearch::new(Method::FASTEST, self.domain, largest[0]).and_then(|mut search| {
-            search.update_in_id_order(&p.position, &p.id, self.whole)?;
-            fill_adaptive_lists_of(&search, &radii, Reach::Symmetric, owned, &mut self.lists);
-            Ok(())
-        });
+        let listed = fill_adaptive_lists_in_levels(
+            &self.domain,
+            &p.position,
+            &p.id,
+            self.whole,
+            &radii,
+            largest[0],
+            Reach::Symmetric,
+            owned,
+            &mut self.lists,
+        );
         // Every rank searches the same radius over finite positions: all
         // succeed or all fail alike.
         listed.map_err(GasError::Search)?;

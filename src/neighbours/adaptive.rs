@@ -7,9 +7,28 @@
 //! - [`Reach::Symmetric`]: `|r_ij| < max(H_i, H_j)`, the forces' neighbours
 //!   (every pair is then in both lists, as momentum conservation needs).
 //!
-//! The lists are exact: the tests compare them with brute force.
+//! One search at the largest radius ([`fill_adaptive_lists`]) is the simple
+//! path. Where the radii span orders of magnitude (a collapsing cloud: a dense
+//! core inside a diffuse envelope) it scans, for each particle of the core,
+//! cells as wide as the envelope's largest radius, most of the set. The
+//! levelled path ([`for_each_level`], [`fill_adaptive_lists_in_levels`])
+//! searches each particle at its own scale instead: level `k` is a search at
+//! `largest · 2^−k`, and a particle is queried in the deepest level whose
+//! radius still covers its own, so its candidates are within twice its
+//! radius. Symmetric lists are then the gather lists merged with their
+//! transpose (`j` holds `i` in its reach), in id order.
+//!
+//! The lists are exact: the tests compare both paths with brute force.
 
-use super::{NeighbourLists, NeighbourSearch};
+use super::{Method, NeighbourLists, NeighbourSearch, SearchError, Whole};
+use crate::domain::Domain;
+use crate::math::Vector;
+use rayon::prelude::*;
+
+/// Levels of the levelled search: the deepest searches at `largest · 2^−(LEVELS−1)`.
+/// Below about `N^(−1/D)` of the box the cells stop shrinking (their number is
+/// bounded by the particles'), so deeper levels would only cost rebuilds.
+pub const LEVELS: usize = 8;
 
 /// Which pairs the lists hold.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -71,6 +90,146 @@ pub fn fill_adaptive_lists_of<const D: usize>(
     });
 }
 
+/// The level of a particle of support radius `radius` under a largest radius
+/// `largest`: the deepest `k < LEVELS` with `largest · 2^−k ≥ radius`, and the
+/// level's search radius (a power-of-two fraction of `largest`, exact).
+pub fn level_of(radius: f64, largest: f64) -> (usize, f64) {
+    debug_assert!(radius <= largest, "radius {radius} above the largest {largest}");
+    let mut k =
+        if radius > 0.0 { ((largest / radius).log2().floor().max(0.0) as usize).min(LEVELS - 1) } else { LEVELS - 1 };
+    // The logarithm may round up across a power of two: step back until covered.
+    while k > 0 && largest * 0.5f64.powi(k as i32) < radius {
+        k -= 1;
+    }
+    (k, largest * 0.5f64.powi(k as i32))
+}
+
+/// Calls `visit(search, level_radius, members)` for every level that has
+/// members, shallowest first: `members` are the queried particles of that
+/// level, in the order given, and `search` holds every particle of
+/// `positions` at the level's radius, with a cell's particles in id order and
+/// the cells of the `whole` set if given (so that a particle's candidates come
+/// in the same order on every rank that holds them). `queries` are pairs
+/// `(particle, support radius)` with radii at most `largest`, which every rank
+/// of a distributed set must agree on.
+pub fn for_each_level<const D: usize>(
+    domain: &Domain<D>,
+    positions: &[Vector<D>],
+    ids: &[u64],
+    whole: Option<Whole<D>>,
+    largest: f64,
+    queries: impl IntoIterator<Item = (usize, f64)>,
+    mut visit: impl FnMut(&NeighbourSearch<D>, f64, &[usize]),
+) -> Result<(), SearchError> {
+    let mut members: [Vec<usize>; LEVELS] = Default::default();
+    for (i, radius) in queries {
+        assert!(radius <= largest, "the support radius {radius} of particle {i} exceeds the largest radius {largest}");
+        members[level_of(radius, largest).0].push(i);
+    }
+    for (k, level) in members.iter().enumerate() {
+        if level.is_empty() {
+            continue;
+        }
+        let radius = largest * 0.5f64.powi(k as i32);
+        let mut search = NeighbourSearch::new(Method::FASTEST, *domain, radius)?;
+        search.update_in_id_order(positions, ids, whole)?;
+        visit(&search, radius, level);
+    }
+    Ok(())
+}
+
+/// Fills `lists` with the first `rows` particles' neighbours within their
+/// reach, as [`fill_adaptive_lists_of`] does, over levelled searches
+/// ([`for_each_level`]); `largest` is at least every radius (of all ranks).
+/// Gather rows come in their level search's order; symmetric rows in the
+/// order of the neighbours' ids. Either order depends on the particles near
+/// the row's only, not on how many ranks hold the set.
+#[allow(clippy::too_many_arguments)]
+pub fn fill_adaptive_lists_in_levels<const D: usize>(
+    domain: &Domain<D>,
+    positions: &[Vector<D>],
+    ids: &[u64],
+    whole: Option<Whole<D>>,
+    radii: &[f64],
+    largest: f64,
+    reach: Reach,
+    rows: usize,
+    lists: &mut NeighbourLists,
+) -> Result<(), SearchError> {
+    let n = positions.len();
+    assert_eq!(radii.len(), n, "one radius per particle");
+    assert_eq!(ids.len(), n, "one id per particle");
+    assert!(rows <= n, "{rows} rows of {n} particles");
+    // Gather rows: the rows asked for, and for symmetric lists every particle's,
+    // whose transpose brings the neighbours whose reach is the wider.
+    let gathered = match reach {
+        Reach::Gather => rows,
+        Reach::Symmetric => n,
+    };
+    let mut gather: Vec<Vec<u32>> = vec![Vec::new(); gathered];
+    for_each_level(
+        domain,
+        positions,
+        ids,
+        whole,
+        largest,
+        (0..gathered).map(|i| (i, radii[i])),
+        |search, _, members| {
+            let found: Vec<Vec<u32>> = members
+                .par_iter()
+                .map(|&i| {
+                    let mut row = Vec::new();
+                    search.for_each_neighbour(i, |j, _, r| {
+                        if r < radii[i] {
+                            row.push(j as u32);
+                        }
+                    });
+                    row
+                })
+                .collect();
+            for (&i, row) in members.iter().zip(found) {
+                gather[i] = row;
+            }
+        },
+    )?;
+    lists.row_of.clear();
+    match reach {
+        Reach::Gather => lists.fill_rows(rows, |i, out| out.extend_from_slice(&gather[i])),
+        Reach::Symmetric => {
+            let mut transpose: Vec<Vec<u32>> = vec![Vec::new(); rows];
+            for (j, row) in gather.iter().enumerate() {
+                for &i in row {
+                    if (i as usize) < rows {
+                        transpose[i as usize].push(j as u32);
+                    }
+                }
+            }
+            lists.fill_rows(rows, |i, out| {
+                let begin = out.len();
+                out.extend_from_slice(&gather[i]);
+                out.extend_from_slice(&transpose[i]);
+                let row = &mut out[begin..];
+                row.sort_unstable_by_key(|&j| ids[j as usize]);
+                let kept = dedup_sorted(row);
+                out.truncate(begin + kept);
+            });
+        }
+    }
+    Ok(())
+}
+
+/// Moves the distinct values of a sorted slice to its front; returns their count.
+fn dedup_sorted(row: &mut [u32]) -> usize {
+    let mut kept = 0;
+    for k in 0..row.len() {
+        if kept == 0 || row[k] != row[kept - 1] {
+            row[kept] = row[k];
+            kept += 1;
+        }
+    }
+    kept
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -127,6 +286,86 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The brute-force lists of `reach`, sorted by index.
+    fn brute_force<const D: usize>(domain: &Domain<D>, x: &[Vector<D>], h: &[f64], reach: Reach, i: usize) -> Vec<u32> {
+        let within = |j: usize| {
+            let r = domain.separation(x[i], x[j]).norm();
+            match reach {
+                Reach::Gather => r < h[i],
+                Reach::Symmetric => r < h[i] || r < h[j],
+            }
+        };
+        (0..x.len()).filter(|&j| j != i && within(j)).map(|j| j as u32).collect()
+    }
+
+    #[test]
+    fn levelled_lists_are_brute_force_in_id_order() {
+        for periodic in [false, true] {
+            let domain = if periodic { Domain::<2>::periodic_cube(1.0) } else { Domain::<2>::open_cube(1.0) }.unwrap();
+            let (x, mut h) = cloud(&domain);
+            // Radii over four orders of magnitude: the deepest level holds the
+            // smallest ones, and every level has members.
+            for (i, radius) in h.iter_mut().enumerate().step_by(7) {
+                *radius *= 10f64.powi(-(((i / 7) % 4) as i32));
+            }
+            let largest = h.iter().copied().fold(0.0, f64::max);
+            let levels: std::collections::BTreeSet<usize> = h.iter().map(|&r| level_of(r, largest).0).collect();
+            assert!(levels.contains(&0) && levels.contains(&(LEVELS - 1)), "levels {levels:?}");
+            // Ids in an order unrelated to the indices.
+            let ids: Vec<u64> = (0..x.len() as u64).map(|i| (i * 7919) % 1_000_003).collect();
+            for reach in [Reach::Gather, Reach::Symmetric] {
+                let mut lists = NeighbourLists::new();
+                fill_adaptive_lists_in_levels(&domain, &x, &ids, None, &h, largest, reach, x.len(), &mut lists)
+                    .unwrap();
+                let mut pairs = 0;
+                for i in 0..x.len() {
+                    let got = lists.neighbours(i).to_vec();
+                    if reach == Reach::Symmetric {
+                        assert!(got.windows(2).all(|w| ids[w[0] as usize] < ids[w[1] as usize]), "id order, row {i}");
+                    }
+                    let mut sorted = got.clone();
+                    sorted.sort_unstable();
+                    assert_eq!(
+                        sorted,
+                        brute_force(&domain, &x, &h, reach, i),
+                        "{reach:?} periodic {periodic}, row {i}"
+                    );
+                    pairs += got.len();
+                }
+                assert!(pairs > x.len(), "the cloud has pairs");
+            }
+        }
+    }
+
+    #[test]
+    fn levelled_rows_of_a_part_see_every_particle() {
+        // The first rows only (a rank's own): their neighbours among all.
+        let domain = Domain::<2>::open_cube(1.0).unwrap();
+        let (x, h) = cloud(&domain);
+        let largest = h.iter().copied().fold(0.0, f64::max);
+        let ids: Vec<u64> = (0..x.len() as u64).collect();
+        let rows = 200;
+        let mut lists = NeighbourLists::new();
+        fill_adaptive_lists_in_levels(&domain, &x, &ids, None, &h, largest, Reach::Symmetric, rows, &mut lists)
+            .unwrap();
+        assert_eq!(lists.len(), rows);
+        for i in 0..rows {
+            assert_eq!(lists.neighbours(i), brute_force(&domain, &x, &h, Reach::Symmetric, i).as_slice(), "row {i}");
+        }
+    }
+
+    #[test]
+    fn a_level_covers_its_radius_and_no_deeper_one_does() {
+        let largest = 0.3;
+        for radius in [0.3, 0.15, 0.15 * (1.0 + 1e-15), 0.0375, 0.03, 1e-3, 1e-9] {
+            let (k, level) = level_of(radius, largest);
+            assert!(level >= radius, "{radius}: level {k} at {level}");
+            assert!(k == LEVELS - 1 || 0.5 * level < radius, "{radius}: level {k} is not the deepest");
+        }
+        assert_eq!(level_of(0.15, 0.3), (1, 0.15), "a radius on a level's edge belongs to it");
+        assert_eq!(level_of(1e-9, 0.3).0, LEVELS - 1, "the deepest level takes the smallest radii");
     }
 
     #[test]

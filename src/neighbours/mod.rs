@@ -32,7 +32,7 @@ mod lists;
 mod sort;
 mod spatial_hash;
 
-pub use adaptive::{Reach, fill_adaptive_lists, fill_adaptive_lists_of};
+pub use adaptive::{Reach, fill_adaptive_lists, fill_adaptive_lists_in_levels, fill_adaptive_lists_of, for_each_level};
 use brute::Brute;
 use compact_hash::CompactHash;
 use grid::Grid;

@@ -14,16 +14,17 @@
 //!
 //! Each `h_i` solves `f(h) = ρ(h) − m_i (η/h)^D = 0` by Newton–Raphson, with
 //! bisection wherever a Newton step leaves the bracket in which `f` changes
-//! sign, to a relative change `tolerance`. The candidates come from a
-//! fixed-radius search at `2.4 max_i h_i`; a particle whose root lies beyond
-//! it gets a wider search in another round. The grad-h term
+//! sign, to a relative change `tolerance`. Each particle's candidates come
+//! from a search at its own scale, at least `2.4 h_i` (the levels of
+//! [`for_each_level`]); a particle whose root lies beyond its search gets a
+//! wider one in another round. The grad-h term
 //! `Ω_i = 1 + h_i/(D ρ_i) Σ_j m_j ∂W_ij/∂h_i` (Price 2012, eq. 99) makes the
 //! forces exact derivatives of the Lagrangian with variable `h`.
 
 use crate::domain::Domain;
 use crate::kernels::{Kernel, ScaledKernel};
 use crate::math::Vector;
-use crate::neighbours::{Method, NeighbourSearch, SearchError};
+use crate::neighbours::{SearchError, for_each_level};
 use rayon::prelude::*;
 use std::fmt;
 
@@ -149,10 +150,10 @@ pub(crate) fn first_reach(largest_h: f64) -> f64 {
 }
 
 /// [`solve`] for the particles `0..among.owned` of a part of a set: every
-/// round searches the same radius on every rank (from the largest pending `h`
-/// of all ranks), with the candidates of a cell in id order and the whole
-/// set's cells, so each particle sums its candidates in the order it would in
-/// the whole set, and gets the same bits. Every rank runs the same rounds; a
+/// round's levels hang from the same largest radius on every rank (from the
+/// largest pending `h` of all ranks), with the candidates of a cell in id
+/// order and the whole set's cells, so each particle sums its candidates in
+/// the order it would in the whole set, and gets the same bits. Every rank runs the same rounds; a
 /// failure anywhere ends them everywhere. Returns the solved particles' values.
 pub(crate) fn solve_among<K: Kernel, const D: usize>(
     kernel: K,
@@ -195,30 +196,29 @@ pub(crate) fn solve_among<K: Kernel, const D: usize>(
             return Ok(out);
         }
         out.rounds += 1;
-        let radius = SUPPORT_PER_H * largest * REACH;
+        let radius = SUPPORT_PER_H * REACH * largest;
         if radius > among.reach {
             return Err(Unsolved::BeyondReach(radius));
         }
-        let searched = NeighbourSearch::new(Method::FASTEST, *domain, radius).and_then(|mut search| {
-            search.update_in_id_order(positions, among.ids, among.whole)?;
-            Ok(search)
-        });
-        let search = match searched {
-            Ok(search) => search,
-            Err(e) => {
-                failure = Some(SmoothingLengthError::Search(e));
-                pending.clear();
-                continue;
-            }
-        };
-        let results: Vec<(usize, Outcome)> = pending
-            .par_iter()
-            .map(|&i| {
-                let mut candidates = Vec::new();
-                search.for_each_neighbour(i, |j, _, r| candidates.push((r, mass[j])));
-                (i, solve_one::<K, D>(kernel, s, mass[i], out.h[i], radius / SUPPORT_PER_H, &candidates))
-            })
-            .collect();
+        // Each pending particle searches at its own scale: the level of its
+        // `REACH · 2h`, whose radius bounds the h it may reach in this round.
+        let mut results: Vec<(usize, Outcome)> = Vec::with_capacity(pending.len());
+        let queries = pending.iter().map(|&i| (i, SUPPORT_PER_H * REACH * out.h[i]));
+        let searched =
+            for_each_level(domain, positions, among.ids, among.whole, radius, queries, |search, level, members| {
+                results.par_extend(members.par_iter().map(|&i| {
+                    let mut candidates = Vec::new();
+                    search.for_each_neighbour(i, |j, _, r| candidates.push((r, mass[j])));
+                    (i, solve_one::<K, D>(kernel, s, mass[i], out.h[i], level / SUPPORT_PER_H, &candidates))
+                }));
+            });
+        if let Err(e) = searched {
+            failure = Some(SmoothingLengthError::Search(e));
+            pending.clear();
+            continue;
+        }
+        // In particle order, whatever the levels: the first failure named is the lowest index's.
+        results.sort_unstable_by_key(|&(i, _)| i);
         pending.clear();
         for (i, outcome) in results {
             out.iterations += outcome.iterations as u64;
