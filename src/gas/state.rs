@@ -120,8 +120,12 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
         }
         let p = &mut sim.particles;
         p.position = unflatten(field("position", D)?);
-        if let Some(k) = p.position.iter().position(|&x| !sim.domain.contains(x)) {
-            return Err(bad(format!("particle {k} is outside the box")));
+        // A run's particles may leave the box along open axes (an expanding
+        // envelope); along periodic ones they are always inside it.
+        let (min, max, periodic) = (sim.domain.min(), sim.domain.max(), sim.domain.periodic());
+        let outside = |x: &Vector<D>| (0..D).any(|k| periodic[k] && !(x[k] >= min[k] && x[k] < max[k]));
+        if let Some(k) = p.position.iter().position(outside) {
+            return Err(bad(format!("particle {k} is outside the box along a periodic axis")));
         }
         p.velocity = unflatten(field("velocity", D)?);
         p.mass = field("mass", 1)?.to_vec();

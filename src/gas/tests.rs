@@ -322,6 +322,19 @@ fn evrard(overrides: &[&str]) -> GasSimulation<Cubic, 3> {
     GasSimulation::from_scene(&scene, Cubic).unwrap()
 }
 
+/// A checkpoint whose particles have left the box along its open axes (the
+/// envelope of a collapse expands after the bounce) restores them as they were.
+#[test]
+fn a_checkpoint_beyond_the_open_box_restores() {
+    let keys = vec!["particles.spacing=0.2".to_string()];
+    let scene = crate::scene::gas::GasScene::load_with("evrard-3d", &keys).unwrap().0;
+    let mut sim = GasSimulation::<Cubic, 3>::from_scene(&scene, Cubic).unwrap();
+    sim.particles.position[0] = Vector::new([1.5, 0.0, -2.0]);
+    let state = sim.to_state("evrard-3d", 1, 3.0, 1e-3);
+    let restored = GasSimulation::<Cubic, 3>::from_state(&state, &scene, Cubic).unwrap();
+    assert_eq!(restored.particles.position, sim.particles.position);
+}
+
 /// The Evrard sphere's potential energy at the start against −2GM²/(3R),
 /// and `G` scales it; the n = 1 polytrope's against −3GM²/(4R). What is
 /// left is the softening's and the lattice's.
