@@ -107,6 +107,13 @@ impl<const D: usize> Domain<D> {
         (0..D).all(|k| x[k] >= self.min[k] && x[k] < self.max[k])
     }
 
+    /// The first periodic axis along which `x` lies outside `[min, max)`, if any.
+    /// Open axes never count: particles may leave the box along them. A NaN
+    /// coordinate on a periodic axis counts as outside.
+    pub fn periodic_axis_outside(&self, x: Vector<D>) -> Option<usize> {
+        (0..D).find(|&k| self.periodic[k] && !(x[k] >= self.min[k] && x[k] < self.max[k]))
+    }
+
     /// Maps a position into `[min, max)` along every periodic axis; open axes are
     /// left as they are.
     #[inline]
@@ -196,6 +203,15 @@ mod tests {
         let unit = Domain::<1>::periodic_cube(1.0).unwrap();
         assert!(unit.wrap(Vector::new([-1e-300]))[0] < 1.0);
         assert!(unit.wrap(Vector::new([-1e-17]))[0] < 1.0);
+    }
+
+    #[test]
+    fn only_periodic_axes_bound_the_positions() {
+        let d = Domain::<3>::new(Vector::zeros(), Vector::splat(1.0), [false, true, true]).unwrap();
+        assert_eq!(d.periodic_axis_outside(Vector::new([5.0, 0.5, 0.0])), None);
+        assert_eq!(d.periodic_axis_outside(Vector::new([0.5, 1.0, 0.5])), Some(1));
+        assert_eq!(d.periodic_axis_outside(Vector::new([-3.0, 0.5, -1e-300])), Some(2));
+        assert_eq!(d.periodic_axis_outside(Vector::new([0.5, f64::NAN, 0.5])), Some(1));
     }
 
     #[test]

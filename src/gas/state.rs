@@ -122,10 +122,12 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
         p.position = unflatten(field("position", D)?);
         // A run's particles may leave the box along open axes (an expanding
         // envelope); along periodic ones they are always inside it.
-        let (min, max, periodic) = (sim.domain.min(), sim.domain.max(), sim.domain.periodic());
-        let outside = |x: &Vector<D>| (0..D).any(|k| periodic[k] && !(x[k] >= min[k] && x[k] < max[k]));
-        if let Some(k) = p.position.iter().position(outside) {
-            return Err(bad(format!("particle {k} is outside the box along a periodic axis")));
+        let outside = p.position.iter().enumerate().find_map(|(k, &x)| Some((k, sim.domain.periodic_axis_outside(x)?)));
+        if let Some((k, axis)) = outside {
+            let (x, min, max) = (p.position[k][axis], sim.domain.min()[axis], sim.domain.max()[axis]);
+            return Err(bad(format!(
+                "particle {k} is outside the periodic box along axis {axis}: {x} not in [{min}, {max})"
+            )));
         }
         p.velocity = unflatten(field("velocity", D)?);
         p.mass = field("mass", 1)?.to_vec();

@@ -323,7 +323,8 @@ fn evrard(overrides: &[&str]) -> GasSimulation<Cubic, 3> {
 }
 
 /// A checkpoint whose particles have left the box along its open axes (the
-/// envelope of a collapse expands after the bounce) restores them as they were.
+/// envelope of a collapse expands after the bounce) restores them as they were;
+/// one outside the box along a periodic axis is refused.
 #[test]
 fn a_checkpoint_beyond_the_open_box_restores() {
     let keys = vec!["particles.spacing=0.2".to_string()];
@@ -333,6 +334,17 @@ fn a_checkpoint_beyond_the_open_box_restores() {
     let state = sim.to_state("evrard-3d", 1, 3.0, 1e-3);
     let restored = GasSimulation::<Cubic, 3>::from_state(&state, &scene, Cubic).unwrap();
     assert_eq!(restored.particles.position, sim.particles.position);
+    // Along a periodic axis a position outside the box is refused, naming it.
+    let keys = vec!["particles.spacing=0.0625".to_string()];
+    let scene = crate::scene::gas::GasScene::load_with("kh-2d", &keys).unwrap().0;
+    let mut sim = GasSimulation::<Cubic, 2>::from_scene(&scene, Cubic).unwrap();
+    sim.particles.position[3] = Vector::new([0.5, 1.25]);
+    let state = sim.to_state("kh-2d", 1, 3.0, 1e-3);
+    let Err(error) = GasSimulation::<Cubic, 2>::from_state(&state, &scene, Cubic) else {
+        panic!("a position outside the periodic box was restored");
+    };
+    let error = error.to_string();
+    assert!(error.contains("particle 3 is outside the periodic box along axis 1: 1.25 not in [0, 1)"), "{error}");
 }
 
 /// The Evrard sphere's potential energy at the start against −2GM²/(3R),

@@ -415,8 +415,7 @@ pub fn check_positions<const D: usize>(
     if positions.len() > u32::MAX as usize {
         return Err(SearchError::TooManyParticles(positions.len()));
     }
-    let (min, max, periodic) = (domain.min(), domain.max(), domain.periodic());
-    let bad = |x: &Vector<D>| !x.is_finite() || (0..D).any(|k| periodic[k] && !(x[k] >= min[k] && x[k] < max[k]));
+    let bad = |x: &Vector<D>| !x.is_finite() || domain.periodic_axis_outside(*x).is_some();
     // Per chunk: the bounding box and the first bad index.
     type Partial<const D: usize> = (Vector<D>, Vector<D>, Option<usize>);
     let empty = || -> Partial<D> { (Vector::splat(f64::INFINITY), Vector::splat(f64::NEG_INFINITY), None) };
@@ -441,7 +440,8 @@ pub fn check_positions<const D: usize>(
             if !x.is_finite() {
                 return Err(SearchError::NonFinite { index, position: x.0.to_vec() });
             }
-            let axis = (0..D).find(|&k| periodic[k] && !(x[k] >= min[k] && x[k] < max[k])).unwrap_or(0);
+            let axis = domain.periodic_axis_outside(x).unwrap_or(0);
+            let (min, max) = (domain.min(), domain.max());
             Err(SearchError::OutsidePeriodicBox { index, axis, value: x[axis], min: min[axis], max: max[axis] })
         }
     }
