@@ -43,7 +43,7 @@ pub struct GravityArgs {
     /// Tree builds and walks timed (the median is reported)
     #[arg(long, default_value_t = 3, value_parser = at_least_one)]
     repeats: u64,
-    /// One JSON object: n, theta, tree_ms, direct_ms, err_median, err_p99, err_max, …
+    /// One JSON object: n, theta, tree_ms, direct_ms, err_median, err_p99, err_max, interactions_per_s, …
     #[arg(long)]
     json: bool,
 }
@@ -77,6 +77,9 @@ fn gravity(args: &GravityArgs) -> anyhow::Result<()> {
     }
     let ((a, _), nodes) = field.context("at least one repeat")?;
     let tree_ms = median(times);
+    // The sums' work, counted by a separate walk: the build and walk per interaction.
+    let interactions = Tree::new(&x, &m, &h).interactions(args.theta);
+    let per_second = interactions.total() as f64 / (tree_ms * 1e-3);
     let (targets, whole): (Vec<usize>, bool) = if n <= DIRECT_WHOLE {
         ((0..n).collect(), true)
     } else {
@@ -101,17 +104,24 @@ fn gravity(args: &GravityArgs) -> anyhow::Result<()> {
                 "direct_measured": if whole { "whole" } else { "sample" }, "direct_sample": targets.len(),
                 "err_median": err_median, "err_p99": err_p99, "err_max": err_max,
                 "support": args.support, "nodes": nodes, "threads": threads,
+                "node_interactions": interactions.nodes, "particle_interactions": interactions.particles,
+                "interactions_per_s": per_second,
             })
         );
     } else {
         println!(
             "sph bench gravity: Plummer sphere of {n} particles, θ = {}, H = {}, {threads} threads\n\
              tree (build and walk): {tree_ms:.1} ms (median of {}), {nodes} nodes\n\
+             interactions: {} with nodes and {} with particles, {:.3e} a second ({:.3e} a thread)\n\
              direct sum: {direct_ms:.1} ms{}\n\
              relative force error against the direct sum: median {err_median:.2e}, 99th percentile {err_p99:.2e}, max {err_max:.2e}{}",
             args.theta,
             args.support,
             args.repeats,
+            interactions.nodes,
+            interactions.particles,
+            per_second,
+            per_second / threads as f64,
             if whole {
                 String::new()
             } else {

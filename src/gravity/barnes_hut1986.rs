@@ -66,6 +66,22 @@ struct Node {
     max_support: f64,
 }
 
+/// The interactions of a walk ([`Tree::interactions`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Interactions {
+    /// Particle–node interactions (monopole and quadrupole).
+    pub nodes: u64,
+    /// Particle–particle interactions (point masses and softened pairs).
+    pub particles: u64,
+}
+
+impl Interactions {
+    /// Both kinds together.
+    pub fn total(&self) -> u64 {
+        self.nodes + self.particles
+    }
+}
+
 /// The octree of a set of particles, ready for walks.
 #[derive(Clone, Debug)]
 pub struct Tree {
@@ -188,33 +204,23 @@ impl Tree {
         groups
     }
 
-    /// The accelerations and potentials (G = 1) of the wanted particles of
-    /// `group`, as `(tree index, a, φ)`: one walk finds the nodes that act on
-    /// every particle of the group whole (tested from the group's bounding
-    /// box, so at least as strictly as from each particle) and the leaves
-    /// whose particles act one by one; then each particle sums both lists in
-    /// their order.
-    fn walk_group(
-        &self,
-        group: &Node,
-        wanted: &[bool],
-        softening: &Softening,
-        theta: f64,
-    ) -> Vec<(usize, [f64; 3], f64)> {
-        let members = group.start as usize..group.end as usize;
+    /// The interaction lists of `group`: the nodes that act on every particle
+    /// of it whole (tested from the group's bounding box, so at least as
+    /// strictly as from each particle), and the particles of the opened
+    /// leaves, as point masses where beyond both supports and softened
+    /// otherwise.
+    fn interaction_lists(&self, group: &Node, theta: f64) -> InteractionLists {
         let mut lo = [f64::INFINITY; 3];
         let mut hi = [f64::NEG_INFINITY; 3];
         let mut support = 0.0f64;
-        for k in members.clone() {
+        for k in group.start as usize..group.end as usize {
             for c in 0..3 {
                 lo[c] = lo[c].min(self.position[k][c]);
                 hi[c] = hi[c].max(self.position[k][c]);
             }
             support = support.max(self.support[k]);
         }
-        let mut far = Multipoles::default();
-        let mut near = PointMasses::default();
-        let mut close = Sources::default();
+        let mut lists = InteractionLists::default();
         let mut stack: Vec<u32> = Vec::with_capacity(64);
         stack.push(0);
         while let Some(id) = stack.pop() {
@@ -226,16 +232,16 @@ impl Tree {
             let accepted =
                 2.0 * node.half_side < theta * d && !overlaps && d > node.reach + support.max(node.max_support);
             if accepted {
-                far.push_node(node);
+                lists.far.push_node(node);
             } else if node.children == 0 {
                 for j in node.start as usize..node.end as usize {
                     let y = self.position[j];
                     // Beyond both supports of every member: a point mass.
                     let beyond = box_distance(&lo, &hi, y) > support.max(self.support[j]);
                     if beyond {
-                        near.push([y[0], y[1], y[2], self.mass[j]]);
+                        lists.near.push([y[0], y[1], y[2], self.mass[j]]);
                     } else {
-                        close.push(j, y, self.mass[j], self.support[j]);
+                        lists.close.push(j, y, self.mass[j], self.support[j]);
                     }
                 }
             } else {
@@ -245,6 +251,21 @@ impl Tree {
                 }
             }
         }
+        lists
+    }
+
+    /// The accelerations and potentials (G = 1) of the wanted particles of
+    /// `group`, as `(tree index, a, φ)`: one walk gives the group's
+    /// interaction lists, then each particle sums them in their order.
+    fn walk_group(
+        &self,
+        group: &Node,
+        wanted: &[bool],
+        softening: &Softening,
+        theta: f64,
+    ) -> Vec<(usize, [f64; 3], f64)> {
+        let InteractionLists { far, near, close } = self.interaction_lists(group, theta);
+        let members = group.start as usize..group.end as usize;
         let targets: Vec<usize> = members.filter(|&k| wanted[self.order[k] as usize]).collect();
         let sums = crate::simd::vectorised(GroupSum { tree: self, targets: &targets, far: &far, near: &near });
         targets
@@ -255,6 +276,28 @@ impl Tree {
                 (k, a, phi)
             })
             .collect()
+    }
+
+    /// How many interactions [`field`](Self::field) sums with opening angle
+    /// `theta`: each particle's with every node of its group's list and with
+    /// every particle of the opened leaves (itself included, which adds
+    /// nothing). The sums' cost, for comparing with other tree codes.
+    pub fn interactions(&self, theta: f64) -> Interactions {
+        self.groups()
+            .par_iter()
+            .map(|&g| {
+                let group = &self.nodes[g as usize];
+                let lists = self.interaction_lists(group, theta);
+                let targets = u64::from(group.end - group.start);
+                Interactions {
+                    nodes: targets * lists.far.len as u64,
+                    particles: targets * (lists.near.len + lists.close.index.len()) as u64,
+                }
+            })
+            .reduce(Interactions::default, |a, b| Interactions {
+                nodes: a.nodes + b.nodes,
+                particles: a.particles + b.particles,
+            })
     }
 
     /// Adds to the acceleration and potential (G = 1) of particle `k` those
@@ -362,6 +405,15 @@ impl Sources {
         self.mass.push(mass);
         self.support.push(support);
     }
+}
+
+/// What acts on the particles of a group: the accepted nodes, the particles
+/// acting as point masses, and those within a softening support.
+#[derive(Default)]
+struct InteractionLists {
+    far: Multipoles,
+    near: PointMasses,
+    close: Sources,
 }
 
 /// The sums of a group's far nodes and point-mass particles on each target,

@@ -14,7 +14,7 @@ pub mod barnes_hut1986;
 pub mod direct;
 pub mod price_monaghan2007;
 
-pub use barnes_hut1986::Tree;
+pub use barnes_hut1986::{Interactions, Tree};
 
 /// The default opening angle of the tree: the 99th percentile of the force
 /// error below 1e-3 on a Plummer sphere (`sph bench gravity`).
@@ -97,6 +97,25 @@ mod tests {
         // θ = 0 opens every node: the direct sum, to round-off.
         let (a, _) = tree.field(&s, 1.0, 0.0);
         assert!(percentile(relative_errors(&a, &direct), 1.0) < 1e-12);
+    }
+
+    /// The interaction count: at θ = 0 every particle meets every particle
+    /// (itself included) and no node; the count falls as θ grows, nodes
+    /// taking the place of many particles.
+    #[test]
+    fn the_interactions_are_n_squared_at_theta_zero_and_fall_with_theta() {
+        let n = 3000;
+        let x = crate::setup::plummer_sphere(n, 4);
+        let tree = Tree::new(&x, &vec![1.0 / n as f64; n], &vec![0.05; n]);
+        let all = tree.interactions(0.0);
+        assert_eq!(all, Interactions { nodes: 0, particles: (n * n) as u64 });
+        let mut last = all.total();
+        for theta in [0.3, DEFAULT_THETA, 0.8] {
+            let count = tree.interactions(theta);
+            assert!(count.nodes > 0 && count.total() < last, "θ = {theta}: {count:?} after {last}");
+            last = count.total();
+        }
+        assert!(last < (n * n / 10) as u64, "θ = 0.8: {last} interactions of {n}² pairs");
     }
 
     /// Asking for some particles' field gives each of them the bits of the

@@ -213,10 +213,14 @@ fn the_gravity_benchmark_reports_its_figures() {
     assert!(result.status.success(), "{}", text(&result.stderr));
     let stdout = text(&result.stdout);
     let figures: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
-    for key in ["n", "theta", "tree_ms", "direct_ms", "err_median", "err_p99", "err_max"] {
+    for key in ["n", "theta", "tree_ms", "direct_ms", "err_median", "err_p99", "err_max", "interactions_per_s"] {
         assert!(figures[key].is_number(), "{key} missing: {figures}");
     }
     assert_eq!(figures["n"], 3000);
+    // Each particle meets at least itself (in its leaf), and fewer than all.
+    let interactions =
+        figures["node_interactions"].as_u64().unwrap() + figures["particle_interactions"].as_u64().unwrap();
+    assert!((3000..3000 * 3000).contains(&interactions), "{figures}");
     assert!(figures["err_p99"].as_f64().unwrap() < 1e-3, "{figures}");
     let refused = sph(&["bench", "gravity", "--n", "3000", "--theta", "3"]);
     assert_eq!(refused.status.code(), Some(2), "{}", text(&refused.stderr));
