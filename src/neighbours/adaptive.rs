@@ -25,9 +25,10 @@ use crate::domain::Domain;
 use crate::math::Vector;
 use rayon::prelude::*;
 
-/// Levels of the levelled search: the deepest searches at `largest · 2^−(LEVELS−1)`.
-/// Below about `N^(−1/D)` of the box the cells stop shrinking (their number is
-/// bounded by the particles'), so deeper levels would only cost rebuilds.
+/// Levels of the levelled search: the deepest searches at `largest · 2^−(LEVELS−1)`,
+/// radii spanning a factor of 128 (a density contrast of 2·10⁶ at a fixed
+/// number of neighbours in 3D); particles narrower still are queried at the
+/// deepest level.
 pub const LEVELS: usize = 8;
 
 /// Which pairs the lists hold.
@@ -131,7 +132,10 @@ pub fn for_each_level<const D: usize>(
             continue;
         }
         let radius = largest * 0.5f64.powi(k as i32);
-        let mut search = NeighbourSearch::new(Method::FASTEST, *domain, radius)?;
+        // Compact hashing: its cells are as small as the level's radius even
+        // where the particles spread over a box thousands of radii wide; a
+        // dense cell table would widen them to bound its memory.
+        let mut search = NeighbourSearch::new(Method::CompactHash, *domain, radius)?;
         search.update_in_id_order(positions, ids, whole)?;
         visit(&search, radius, level);
     }

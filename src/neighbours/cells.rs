@@ -6,8 +6,12 @@ use crate::domain::Domain;
 use crate::math::Vector;
 use rayon::prelude::*;
 
-/// Most cells per particle before open-axis cells are widened to bound memory.
+/// Most cells per particle of a dense cell table before open-axis cells are
+/// widened to bound memory.
 const MAX_CELLS_PER_PARTICLE: usize = 4;
+
+/// Most cells along an axis (its Morton table has one entry a cell).
+const MAX_CELLS_PER_AXIS: usize = 1 << 20;
 
 /// One adjacent cell coordinate along an axis.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -47,7 +51,23 @@ impl<const D: usize> CellGrid<D> {
     /// is a whole number of cells), so the grid, and with it the particles'
     /// order, is a function of the positions alone and stays the same while
     /// they move within their cells.
+    ///
+    /// The number of codes is bounded by a few per particle, for an index
+    /// with a slot per code (a dense table).
     pub fn new(n: usize, bounds: (Vector<D>, Vector<D>), domain: &Domain<D>, radius: f64) -> Self {
+        Self::with_limit(n, bounds, domain, radius, (MAX_CELLS_PER_PARTICLE * n).max(4096) << D)
+    }
+
+    /// [`new`](Self::new) for an index that stores the occupied cells only:
+    /// the codes are bounded by their 32 bits (and [`MAX_CELLS_PER_AXIS`]),
+    /// not by the particles, so a small radius keeps small cells where the
+    /// particles spread over a box many radii wide (a dense core in an
+    /// expanding envelope).
+    pub fn sparse(n: usize, bounds: (Vector<D>, Vector<D>), domain: &Domain<D>, radius: f64) -> Self {
+        Self::with_limit(n, bounds, domain, radius, u32::MAX as usize)
+    }
+
+    fn with_limit(n: usize, bounds: (Vector<D>, Vector<D>), domain: &Domain<D>, radius: f64, limit: usize) -> Self {
         let periodic = domain.periodic();
         let (mut lo, mut hi) = (domain.min(), domain.max());
         for k in 0..D {
@@ -57,7 +77,6 @@ impl<const D: usize> CellGrid<D> {
             }
         }
         let width = radius * (1.0 + 1e-9);
-        let limit = (MAX_CELLS_PER_PARTICLE * n).max(4096) << D;
         let mut origin = lo;
         let mut size = Vector::splat(width);
         let mut dims = [1usize; D];
@@ -76,7 +95,10 @@ impl<const D: usize> CellGrid<D> {
                     dims[k] = (((hi[k] - origin[k]) / size[k]).floor().clamp(0.0, 1e15) as usize) + 1;
                 }
             }
-            let space = dims.iter().try_fold(1usize, |a, &d| a.checked_mul(d.checked_next_power_of_two()?));
+            let space = dims.iter().try_fold(1usize, |a, &d| {
+                let d = d.checked_next_power_of_two().filter(|&d| d <= MAX_CELLS_PER_AXIS)?;
+                a.checked_mul(d)
+            });
             // Too many cells for memory or a 32-bit code: wider cells are still
             // correct (at least h wide), they only bring more candidates.
             match space {
@@ -263,6 +285,23 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// Two particles 1 000 radii apart: a dense table widens its cells to
+    /// bound its slots; the sparse grid keeps them at the radius.
+    #[test]
+    fn sparse_cells_stay_at_the_radius_where_dense_ones_widen() {
+        let domain = Domain::<3>::open_cube(1.0).unwrap();
+        let positions = vec![Vector::splat(0.5), Vector::splat(1000.5)];
+        let bounds = bounding_box(&positions);
+        let dense = CellGrid::new(positions.len(), bounds, &domain, 1.0);
+        let sparse = CellGrid::sparse(positions.len(), bounds, &domain, 1.0);
+        assert!(dense.dims().iter().all(|&d| d <= 32), "dense {:?}", dense.dims());
+        assert_eq!(sparse.dims(), [1001; 3]);
+        // Along one axis the Morton table bounds the cells, not the code.
+        let line = vec![Vector::new([0.0, 0.0, 0.0]), Vector::new([1e7, 0.0, 0.0])];
+        let sparse = CellGrid::sparse(line.len(), bounding_box(&line), &domain, 1.0);
+        assert!(sparse.dims()[0] <= MAX_CELLS_PER_AXIS, "{:?}", sparse.dims());
     }
 
     #[test]

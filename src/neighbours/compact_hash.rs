@@ -57,7 +57,7 @@ impl<const D: usize> HashIndex<D> {
 
 impl<const D: usize> CellIndex<D> for HashIndex<D> {
     fn prepare(&mut self, n: usize, bounds: (Vector<D>, Vector<D>), domain: &Domain<D>, radius: f64) -> bool {
-        let cells = CellGrid::new(n, bounds, domain, radius);
+        let cells = CellGrid::sparse(n, bounds, domain, radius);
         let same = self.cells.as_ref() == Some(&cells);
         self.cells = Some(cells);
         same
