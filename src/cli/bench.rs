@@ -73,12 +73,13 @@ fn gravity(args: &GravityArgs) -> anyhow::Result<()> {
         let tree = Tree::new(&x, &m, &h);
         let result = tree.field(&softening, 1.0, args.theta);
         times.push(start.elapsed().as_secs_f64() * 1e3);
-        field = Some((result, tree.node_count()));
+        field = Some((result, tree));
     }
-    let ((a, _), nodes) = field.context("at least one repeat")?;
+    let ((a, _), tree) = field.context("at least one repeat")?;
+    let nodes = tree.node_count();
     let tree_ms = median(times);
-    // The sums' work, counted by a separate walk: the build and walk per interaction.
-    let interactions = Tree::new(&x, &m, &h).interactions(args.theta);
+    // The sums' work, counted by a separate walk of the timed tree.
+    let interactions = tree.interactions(args.theta);
     let per_second = interactions.total() as f64 / (tree_ms * 1e-3);
     let (targets, whole): (Vec<usize>, bool) = if n <= DIRECT_WHOLE {
         ((0..n).collect(), true)
