@@ -553,7 +553,7 @@ fn gas_step(args: &StepArgs, scene: &sph::scene::GasScene) -> anyhow::Result<()>
             }
         }
     }
-    scene.particles.kernel.visit(Visit(args, scene))
+    scene.particles.kernel.visit_sharing_muller(Visit(args, scene))
 }
 
 fn gas_step_in<K: Kernel, const D: usize>(

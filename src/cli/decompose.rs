@@ -80,7 +80,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 }
             }
         }
-        return scene.particles.kernel.visit(Visit(&scene, &args, &label));
+        return scene.particles.kernel.visit_sharing_muller(Visit(&scene, &args, &label));
     }
     let scene = Scene::parse(&text, &source)?;
     let label = scene.name_or(&label).to_string();

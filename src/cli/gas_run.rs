@@ -44,7 +44,7 @@ pub fn run(scene: &GasScene, job: Job, state: Option<RunState>, comm: &dyn Commu
             }
         }
     }
-    scene.particles.kernel.visit(Visit { scene, job, state, comm })
+    scene.particles.kernel.visit_sharing_muller(Visit { scene, job, state, comm })
 }
 
 /// The exact answer a scene's summary compares with, where there is one.

@@ -329,6 +329,25 @@ impl KernelKind {
         dispatch!(self, k => visitor.visit(k))
     }
 
+    /// Runs `visitor` with the concrete kernel type of the B-splines and the
+    /// Wendland kernels, and with `KernelKind` itself, which dispatches on
+    /// every call, for the three kernels of Müller et al.: seven
+    /// monomorphisations of the visitor's code where [`KernelKind::visit`]
+    /// makes nine. For code generic over kernel and dimension that is large
+    /// and seldom run with the graphics kernels (a whole solver with its
+    /// output); those kernels then run it at the speed of run-time dispatch.
+    pub fn visit_sharing_muller<V: KernelVisitor>(self, visitor: V) -> V::Output {
+        match self {
+            KernelKind::Cubic => visitor.visit(bspline::Cubic),
+            KernelKind::Quartic => visitor.visit(bspline::Quartic),
+            KernelKind::Quintic => visitor.visit(bspline::Quintic),
+            KernelKind::WendlandC2 => visitor.visit(wendland::WendlandC2),
+            KernelKind::WendlandC4 => visitor.visit(wendland::WendlandC4),
+            KernelKind::WendlandC6 => visitor.visit(wendland::WendlandC6),
+            KernelKind::Poly6 | KernelKind::Spiky | KernelKind::Viscosity => visitor.visit(self),
+        }
+    }
+
     /// The names accepted by [`FromStr`], comma-separated, for messages.
     pub fn names() -> String {
         Self::ALL.iter().map(|k| k.name()).collect::<Vec<_>>().join(", ")

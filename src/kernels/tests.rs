@@ -315,6 +315,27 @@ fn visitor_runs_the_concrete_kernel() {
     }
 }
 
+#[test]
+fn visiting_with_shared_muller_kernels_runs_the_same_kernel() {
+    /// The kernel's name and its shape and derivative at a few radii, and
+    /// whether it came as the run-time-dispatched `KernelKind`.
+    struct Values;
+    impl KernelVisitor for Values {
+        type Output = (&'static str, Vec<f64>, bool);
+        fn visit<K: Kernel>(self, kernel: K) -> Self::Output {
+            let values = [0.1, 0.45, 0.8].into_iter().flat_map(|q| [kernel.shape(3, q), kernel.shape_derivative(2, q)]);
+            let dispatched = std::any::TypeId::of::<K>() == std::any::TypeId::of::<KernelKind>();
+            (kernel.name(), values.collect(), dispatched)
+        }
+    }
+    for k in KernelKind::ALL {
+        let (name, values, dispatched) = k.visit_sharing_muller(Values);
+        let (concrete_name, concrete_values, _) = k.visit(Values);
+        assert_eq!((name, &values), (concrete_name, &concrete_values), "{k}");
+        assert_eq!(dispatched, matches!(k, KernelKind::Poly6 | KernelKind::Spiky | KernelKind::Viscosity), "{k}");
+    }
+}
+
 /// `H/h`: for the B-splines `h` is the knot spacing, so every knot of the
 /// shape (where one of its truncated powers starts) sits at a multiple of `h/2`;
 /// Wendland's and Müller's kernels take `H = 2h`.
