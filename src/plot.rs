@@ -196,7 +196,7 @@ pub fn viridis(t: f64) -> RGBColor {
 }
 
 macro_rules! draw_line_chart {
-    ($root:expr, $chart:expr, $x:expr, $y:expr, $x_span:expr, $y_span:expr) => {{
+    ($root:expr, $chart:expr, $x:expr, $y:expr, $x_span:expr, $y_span:expr, $corner:expr) => {{
         let c = $chart;
         let mut ctx = ChartBuilder::on($root)
             .caption(&c.title, (FONT, 28))
@@ -245,7 +245,7 @@ macro_rules! draw_line_chart {
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .label_font((FONT, 18))
-            .position(SeriesLabelPosition::UpperRight)
+            .position($corner)
             .draw()
             .map_err(|e| e.to_string())?;
         Ok(())
@@ -263,6 +263,54 @@ fn check_range(path: &Path, what: &str, (lo, hi): (f64, f64)) -> Result<(), Plot
             message: format!("the {what} range [{lo:e}, {hi:e}] cannot be drawn"),
         })
     }
+}
+
+/// The corner of the plot for the legend of `chart` drawn over `ranges` in an
+/// area of `pixels`: the first of upper right, upper left, lower right and
+/// lower left where the legend's box (estimated from its labels' length)
+/// covers the fewest points of the series, lines sampled between their
+/// points.
+fn legend_corner(chart: &LineChart, ranges: ((f64, f64), (f64, f64)), pixels: (u32, u32)) -> SeriesLabelPosition {
+    // The plot inside the margins, label areas and caption of `draw_line_chart!`.
+    let plot = ((pixels.0 as f64 - 130.0).max(1.0), (pixels.1 as f64 - 140.0).max(1.0));
+    let longest = chart.series.iter().map(|s| s.label.chars().count()).max().unwrap_or(0) as f64;
+    let size = ((50.0 + 10.0 * longest) / plot.0, (10.0 + 24.0 * chart.series.len() as f64) / plot.1);
+    let fraction = |v: f64, (lo, hi): (f64, f64), log: bool| {
+        if log { (v.log10() - lo.log10()) / (hi.log10() - lo.log10()) } else { (v - lo) / (hi - lo) }
+    };
+    let mut points = Vec::new();
+    for s in &chart.series {
+        let at: Vec<(f64, f64)> = s
+            .points
+            .iter()
+            .map(|&(x, y)| (fraction(x, ranges.0, chart.log_x), fraction(y, ranges.1, chart.log_y)))
+            .filter(|(x, y)| x.is_finite() && y.is_finite())
+            .collect();
+        points.extend(&at);
+        if s.style == SeriesStyle::Line {
+            for pair in at.windows(2) {
+                let ((a, b), (c, d)) = (pair[0], pair[1]);
+                points.extend((1..8).map(|k| k as f64 / 8.0).map(|f| (a + f * (c - a), b + f * (d - b))));
+            }
+        }
+    }
+    let corners = [
+        (SeriesLabelPosition::UpperRight, (1.0 - size.0, 1.0 - size.1)),
+        (SeriesLabelPosition::UpperLeft, (0.0, 1.0 - size.1)),
+        (SeriesLabelPosition::LowerRight, (1.0 - size.0, 0.0)),
+        (SeriesLabelPosition::LowerLeft, (0.0, 0.0)),
+    ];
+    let covered = |(x0, y0): (f64, f64)| {
+        points.iter().filter(|&&(x, y)| (x0..=x0 + size.0).contains(&x) && (y0..=y0 + size.1).contains(&y)).count()
+    };
+    let mut best = (usize::MAX, SeriesLabelPosition::UpperRight);
+    for (corner, origin) in corners {
+        let count = covered(origin);
+        if count < best.0 {
+            best = (count, corner);
+        }
+    }
+    best.1
 }
 
 /// Draws a line chart to the PNG `path`. Points that are not finite (or not
@@ -289,12 +337,15 @@ pub fn line_charts(path: &Path, charts: &[LineChart], columns: usize) -> Result<
         for ((area, chart), &((x0, x1), (y0, y1))) in root.split_evenly((rows, columns)).iter().zip(charts).zip(&ranges)
         {
             let (xs, ys) = (x1 - x0, y1 - y0);
+            let corner = legend_corner(chart, ((x0, x1), (y0, y1)), area.dim_in_pixel());
             let draw = || -> Result<(), String> {
                 match (chart.log_x, chart.log_y) {
-                    (true, true) => draw_line_chart!(area, chart, (x0..x1).log_scale(), (y0..y1).log_scale(), xs, ys),
-                    (true, false) => draw_line_chart!(area, chart, (x0..x1).log_scale(), y0..y1, xs, ys),
-                    (false, true) => draw_line_chart!(area, chart, x0..x1, (y0..y1).log_scale(), xs, ys),
-                    (false, false) => draw_line_chart!(area, chart, x0..x1, y0..y1, xs, ys),
+                    (true, true) => {
+                        draw_line_chart!(area, chart, (x0..x1).log_scale(), (y0..y1).log_scale(), xs, ys, corner)
+                    }
+                    (true, false) => draw_line_chart!(area, chart, (x0..x1).log_scale(), y0..y1, xs, ys, corner),
+                    (false, true) => draw_line_chart!(area, chart, x0..x1, (y0..y1).log_scale(), xs, ys, corner),
+                    (false, false) => draw_line_chart!(area, chart, x0..x1, y0..y1, xs, ys, corner),
                 }
             };
             draw()?;
@@ -417,6 +468,27 @@ pub fn colour_plot(path: &Path, plot: &ColourPlot) -> Result<(), PlotError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_legend_goes_to_the_corner_the_series_leave_empty() {
+        let chart = |points: Vec<(f64, f64)>| LineChart {
+            title: "legend".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            log_x: false,
+            log_y: false,
+            series: vec![Series { label: "a series".into(), points, style: SeriesStyle::Line }],
+        };
+        let ranges = ((0.0, 1.0), (0.0, 1.0));
+        let corner = |points| legend_corner(&chart(points), ranges, SIZE);
+        assert!(matches!(corner(vec![(0.0, 1.0), (1.0, 0.0)]), SeriesLabelPosition::UpperRight));
+        assert!(matches!(corner(vec![(0.0, 0.0), (1.0, 1.0)]), SeriesLabelPosition::UpperLeft));
+        assert!(matches!(corner(vec![(0.0, 0.97), (1.0, 0.97)]), SeriesLabelPosition::LowerRight));
+        // A line drawn through the lower right between two points far apart:
+        // its samples, not its points, cover that corner.
+        let hook = vec![(0.0, 0.97), (0.9, 0.97), (0.5, 0.03), (1.02, 0.03)];
+        assert!(matches!(corner(hook), SeriesLabelPosition::LowerLeft));
+    }
 
     #[test]
     fn figures_are_written_as_png() {
