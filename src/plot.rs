@@ -265,16 +265,22 @@ fn check_range(path: &Path, what: &str, (lo, hi): (f64, f64)) -> Result<(), Plot
     }
 }
 
-/// The corner of the plot for the legend of `chart` drawn over `ranges` in an
-/// area of `pixels`: the first of upper right, upper left, lower right and
-/// lower left where the legend's box (estimated from its labels' length)
-/// covers the fewest points of the series, lines sampled between their
-/// points.
-fn legend_corner(chart: &LineChart, ranges: ((f64, f64), (f64, f64)), pixels: (u32, u32)) -> SeriesLabelPosition {
+/// Where the legend of `chart`, drawn over `ranges` in an area of `pixels`,
+/// goes, and the y range to draw it over: the first of upper right, upper
+/// left, lower right and lower left where the legend's box (estimated from
+/// its labels' length) covers none of the series' points, lines sampled
+/// between their points; where every corner covers some, the top of the y
+/// range is raised until the box fits above the data in the upper corner
+/// whose column holds the lower data (the upper right on a tie).
+fn legend_place(
+    chart: &LineChart,
+    ranges: ((f64, f64), (f64, f64)),
+    pixels: (u32, u32),
+) -> (SeriesLabelPosition, (f64, f64)) {
     // The plot inside the margins, label areas and caption of `draw_line_chart!`.
     let plot = ((pixels.0 as f64 - 130.0).max(1.0), (pixels.1 as f64 - 140.0).max(1.0));
     let longest = chart.series.iter().map(|s| s.label.chars().count()).max().unwrap_or(0) as f64;
-    let size = ((50.0 + 10.0 * longest) / plot.0, (10.0 + 24.0 * chart.series.len() as f64) / plot.1);
+    let size = ((45.0 + 8.0 * longest) / plot.0, (10.0 + 24.0 * chart.series.len() as f64) / plot.1);
     let fraction = |v: f64, (lo, hi): (f64, f64), log: bool| {
         if log { (v.log10() - lo.log10()) / (hi.log10() - lo.log10()) } else { (v - lo) / (hi - lo) }
     };
@@ -300,17 +306,27 @@ fn legend_corner(chart: &LineChart, ranges: ((f64, f64), (f64, f64)), pixels: (u
         (SeriesLabelPosition::LowerRight, (1.0 - size.0, 0.0)),
         (SeriesLabelPosition::LowerLeft, (0.0, 0.0)),
     ];
-    let covered = |(x0, y0): (f64, f64)| {
-        points.iter().filter(|&&(x, y)| (x0..=x0 + size.0).contains(&x) && (y0..=y0 + size.1).contains(&y)).count()
+    let covers = |(x0, y0): (f64, f64)| {
+        points.iter().any(|&(x, y)| (x0..=x0 + size.0).contains(&x) && (y0..=y0 + size.1).contains(&y))
     };
-    let mut best = (usize::MAX, SeriesLabelPosition::UpperRight);
-    for (corner, origin) in corners {
-        let count = covered(origin);
-        if count < best.0 {
-            best = (count, corner);
-        }
+    if let Some((corner, _)) = corners.into_iter().find(|&(_, origin)| !covers(origin)) {
+        return (corner, ranges.1);
     }
-    best.1
+    // Raise the top over the upper corner whose column holds the lower data,
+    // until its highest point lies below the legend's box and a gap.
+    let highest =
+        |x0: f64| points.iter().filter(|&&(x, _)| (x0..=x0 + size.0).contains(&x)).map(|&(_, y)| y).fold(0.0, f64::max);
+    let (right, left) = (highest(1.0 - size.0), highest(0.0));
+    let (corner, highest) =
+        if right <= left { (SeriesLabelPosition::UpperRight, right) } else { (SeriesLabelPosition::UpperLeft, left) };
+    let stretch = highest.max(1.0 - size.1) / (1.0 - size.1 - 0.02).max(0.25);
+    let (lo, hi) = ranges.1;
+    let top = if chart.log_y {
+        10f64.powf(lo.log10() + (hi.log10() - lo.log10()) * stretch)
+    } else {
+        lo + (hi - lo) * stretch
+    };
+    (corner, (lo, top))
 }
 
 /// Draws a line chart to the PNG `path`. Points that are not finite (or not
@@ -336,8 +352,8 @@ pub fn line_charts(path: &Path, charts: &[LineChart], columns: usize) -> Result<
     render(path, size, |root| {
         for ((area, chart), &((x0, x1), (y0, y1))) in root.split_evenly((rows, columns)).iter().zip(charts).zip(&ranges)
         {
+            let (corner, (y0, y1)) = legend_place(chart, ((x0, x1), (y0, y1)), area.dim_in_pixel());
             let (xs, ys) = (x1 - x0, y1 - y0);
-            let corner = legend_corner(chart, ((x0, x1), (y0, y1)), area.dim_in_pixel());
             let draw = || -> Result<(), String> {
                 match (chart.log_x, chart.log_y) {
                     (true, true) => {
@@ -470,7 +486,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_legend_goes_to_the_corner_the_series_leave_empty() {
+    fn the_legend_goes_to_a_free_corner_or_above_the_data() {
         let chart = |points: Vec<(f64, f64)>| LineChart {
             title: "legend".into(),
             x_label: "x".into(),
@@ -480,7 +496,11 @@ mod tests {
             series: vec![Series { label: "a series".into(), points, style: SeriesStyle::Line }],
         };
         let ranges = ((0.0, 1.0), (0.0, 1.0));
-        let corner = |points| legend_corner(&chart(points), ranges, SIZE);
+        let corner = |points| {
+            let (corner, y_range) = legend_place(&chart(points), ranges, SIZE);
+            assert_eq!(y_range, ranges.1, "a free corner keeps the range");
+            corner
+        };
         assert!(matches!(corner(vec![(0.0, 1.0), (1.0, 0.0)]), SeriesLabelPosition::UpperRight));
         assert!(matches!(corner(vec![(0.0, 0.0), (1.0, 1.0)]), SeriesLabelPosition::UpperLeft));
         assert!(matches!(corner(vec![(0.0, 0.97), (1.0, 0.97)]), SeriesLabelPosition::LowerRight));
@@ -488,6 +508,47 @@ mod tests {
         // its samples, not its points, cover that corner.
         let hook = vec![(0.0, 0.97), (0.9, 0.97), (0.5, 0.03), (1.02, 0.03)];
         assert!(matches!(corner(hook), SeriesLabelPosition::LowerLeft));
+        // Data in every corner: the top is raised until the upper right is
+        // free, so placing the legend again over the raised range keeps it.
+        for log_y in [false, true] {
+            let mut full = chart((0..=20).map(|k| (k as f64 / 20.0, if k % 2 == 0 { 1.0 } else { 0.1 })).collect());
+            full.log_y = log_y;
+            let ranges = ((0.0, 1.0), (0.1, 1.0));
+            let (first, raised) = legend_place(&full, ranges, SIZE);
+            assert!(matches!(first, SeriesLabelPosition::UpperRight));
+            assert!(raised.0 == 0.1 && raised.1 > 1.0, "{raised:?}");
+            let (again, kept) = legend_place(&full, (ranges.0, raised), SIZE);
+            assert!(matches!(again, SeriesLabelPosition::UpperRight));
+            assert_eq!(kept, raised);
+        }
+        // The top is raised over the lower of the two upper columns, and less
+        // than over the higher one.
+        let zigzag = |right_top: f64| {
+            chart(
+                (0..=20)
+                    .map(|k| {
+                        (
+                            k as f64 / 20.0,
+                            if k % 2 == 1 {
+                                0.0
+                            } else if k > 10 {
+                                right_top
+                            } else {
+                                1.0
+                            },
+                        )
+                    })
+                    .collect(),
+            )
+        };
+        let (both, full_raise) = legend_place(&zigzag(1.0), ranges, SIZE);
+        let (right, right_raise) = legend_place(&zigzag(0.97), ranges, SIZE);
+        assert!(matches!(both, SeriesLabelPosition::UpperRight) && matches!(right, SeriesLabelPosition::UpperRight));
+        assert!(1.0 < right_raise.1 && right_raise.1 < full_raise.1, "{right_raise:?} {full_raise:?}");
+        let mirrored = chart(zigzag(0.97).series[0].points.iter().map(|&(x, y)| (1.0 - x, y)).collect());
+        let (left, left_raise) = legend_place(&mirrored, ranges, SIZE);
+        assert!(matches!(left, SeriesLabelPosition::UpperLeft));
+        assert_eq!(left_raise, right_raise);
     }
 
     #[test]
