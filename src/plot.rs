@@ -83,6 +83,13 @@ pub struct ColourPlot {
 const SIZE: (u32, u32) = (1000, 750);
 const FONT: &str = "sans-serif";
 
+/// The layout of a line chart, shared by its drawing and its legend's placement.
+const LINE_MARGIN: u32 = 20;
+const LINE_CAPTION_FONT: u32 = 28;
+const LINE_X_LABEL_AREA: u32 = 60;
+const LINE_Y_LABEL_AREA: u32 = 90;
+const LINE_LEGEND_FONT: u32 = 18;
+
 fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
@@ -199,10 +206,10 @@ macro_rules! draw_line_chart {
     ($root:expr, $chart:expr, $x:expr, $y:expr, $x_span:expr, $y_span:expr, $corner:expr) => {{
         let c = $chart;
         let mut ctx = ChartBuilder::on($root)
-            .caption(&c.title, (FONT, 28))
-            .margin(20)
-            .x_label_area_size(60)
-            .y_label_area_size(90)
+            .caption(&c.title, (FONT, LINE_CAPTION_FONT))
+            .margin(LINE_MARGIN)
+            .x_label_area_size(LINE_X_LABEL_AREA)
+            .y_label_area_size(LINE_Y_LABEL_AREA)
             .build_cartesian_2d($x, $y)
             .map_err(|e| e.to_string())?;
         let (x_span, y_span) = ($x_span, $y_span);
@@ -244,7 +251,7 @@ macro_rules! draw_line_chart {
         ctx.configure_series_labels()
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
-            .label_font((FONT, 18))
+            .label_font((FONT, LINE_LEGEND_FONT))
             .position($corner)
             .draw()
             .map_err(|e| e.to_string())?;
@@ -277,10 +284,18 @@ fn legend_place(
     ranges: ((f64, f64), (f64, f64)),
     pixels: (u32, u32),
 ) -> (SeriesLabelPosition, (f64, f64)) {
-    // The plot inside the margins, label areas and caption of `draw_line_chart!`.
-    let plot = ((pixels.0 as f64 - 130.0).max(1.0), (pixels.1 as f64 - 140.0).max(1.0));
+    // The plot inside the margins, label areas and caption (its text and
+    // gap, about 1.4 times its font) of `draw_line_chart!`.
+    let (margin, font) = (LINE_MARGIN as f64, LINE_LEGEND_FONT as f64);
+    let plot = (
+        (pixels.0 as f64 - 2.0 * margin - LINE_Y_LABEL_AREA as f64).max(1.0),
+        (pixels.1 as f64 - 2.0 * margin - LINE_X_LABEL_AREA as f64 - 1.43 * LINE_CAPTION_FONT as f64).max(1.0),
+    );
+    // The legend's box: a sample line and gaps (2.5 fonts) before labels of
+    // about 0.44 of a font a character, rows 1.33 fonts high.
     let longest = chart.series.iter().map(|s| s.label.chars().count()).max().unwrap_or(0) as f64;
-    let size = ((45.0 + 8.0 * longest) / plot.0, (10.0 + 24.0 * chart.series.len() as f64) / plot.1);
+    let rows = chart.series.len() as f64;
+    let size = ((2.5 + 0.44 * longest) * font / plot.0, (10.0 + 1.33 * font * rows) / plot.1);
     let fraction = |v: f64, (lo, hi): (f64, f64), log: bool| {
         if log { (v.log10() - lo.log10()) / (hi.log10() - lo.log10()) } else { (v - lo) / (hi - lo) }
     };
