@@ -8,7 +8,8 @@
 //!
 //! The step is the smallest of the limits ([`TimeStep`]), with `dx` the
 //! particle spacing: CFL `dt ≤ C_cfl dx/(c₀ + v_max)`, force
-//! `dt ≤ C_f √(dx/a_max)`, viscous `dt ≤ C_v dx²/ν`.
+//! `dt ≤ C_f √(dx/a_max)`, viscous `dt ≤ C_v dx²/ν`, and for an artificial
+//! viscosity `dt ≤ C_cfl dx/(0.6 α c₀)`.
 
 use crate::scene::IntegratorKind;
 
@@ -29,6 +30,11 @@ pub struct TimeStep {
     pub sound_speed: f64,
     /// Kinematic viscosity `ν` (m²/s), if any.
     pub kinematic_viscosity: Option<f64>,
+    /// The signal speed of an artificial viscosity, `0.6 α c₀` (m/s; 0 for
+    /// none): Monaghan's (1992) condition `dt ≤ C_cfl dx/(c₀ + 0.6 α c₀)`
+    /// taken as its own limit, `C_cfl dx/(0.6 α c₀)`, which binds only where
+    /// `α` is beyond ~1.7 (an `α` of 10⁹ otherwise blows a run up in a step).
+    pub viscous_signal: f64,
 }
 
 impl TimeStep {
@@ -42,7 +48,35 @@ impl TimeStep {
         if let Some(nu) = self.kinematic_viscosity.filter(|&nu| nu > 0.0) {
             dt = dt.min(self.viscous * dx * dx / nu);
         }
+        if self.viscous_signal > 0.0 {
+            dt = dt.min(self.cfl * dx / self.viscous_signal);
+        }
         dt.min(self.max_dt)
+    }
+
+    /// Which limit sets [`dt`](Self::dt), and what in a scene sets that
+    /// limit: the advice of a step that collapsed.
+    pub fn limiting(&self, max_speed: f64, max_acceleration: f64) -> &'static str {
+        let dx = self.spacing;
+        let cfl = self.cfl * dx / (self.sound_speed + max_speed);
+        let force = if max_acceleration > 0.0 { self.force * (dx / max_acceleration).sqrt() } else { f64::INFINITY };
+        let viscous = match self.kinematic_viscosity.filter(|&nu| nu > 0.0) {
+            Some(nu) => self.viscous * dx * dx / nu,
+            None => f64::INFINITY,
+        };
+        let artificial = if self.viscous_signal > 0.0 { self.cfl * dx / self.viscous_signal } else { f64::INFINITY };
+        let smallest = cfl.min(force).min(viscous).min(artificial).min(self.max_dt);
+        if viscous <= smallest {
+            "the viscous limit C_v dx²/ν sets it: the viscosity of [viscosity] is far too large for this spacing"
+        } else if artificial <= smallest {
+            "the artificial viscosity's limit C_cfl dx/(0.6 α c0) sets it: viscosity.alpha is far too large"
+        } else if self.max_dt <= smallest {
+            "integrator.max_dt sets it"
+        } else if force <= smallest {
+            "the force limit sets it: the gravity, a body force or the viscosity ([viscosity]) of the scene is far off, or the run is unstable"
+        } else {
+            "the CFL limit sets it: a velocity of the scene is far off, or the run is unstable"
+        }
     }
 }
 
@@ -69,12 +103,20 @@ mod tests {
             spacing: 0.01,
             sound_speed: 20.0,
             kinematic_viscosity: None,
+            viscous_signal: 0.0,
         };
         assert_eq!(ts.dt(0.0, 0.0), 0.25 * 0.01 / 20.0);
         assert_eq!(ts.dt(0.0, 1e6), 0.25 * (0.01f64 / 1e6).sqrt());
         let viscous = TimeStep { kinematic_viscosity: Some(1.0), ..ts };
         assert_eq!(viscous.dt(0.0, 0.0), 0.125 * 1e-4);
         assert_eq!(TimeStep { max_dt: 1e-9, ..ts }.dt(0.0, 0.0), 1e-9);
+        // An artificial viscosity's limit binds only for a large α.
+        let alpha = |a: f64| TimeStep { viscous_signal: 0.6 * a * 20.0, ..ts };
+        assert_eq!(alpha(0.1).dt(0.0, 0.0), ts.dt(0.0, 0.0));
+        assert_eq!(alpha(1e9).dt(0.0, 0.0), 0.25 * 0.01 / (0.6 * 1e9 * 20.0));
+        assert!(alpha(1e9).limiting(0.0, 0.0).contains("viscosity.alpha"));
+        assert!(viscous.limiting(0.0, 0.0).contains("[viscosity]"));
+        assert!(ts.limiting(0.0, 1e6).contains("force"));
         assert_eq!(kicks(IntegratorKind::Leapfrog), (0.5, 0.5));
     }
 

@@ -91,6 +91,7 @@ pub mod gas;
 pub mod geometry;
 pub mod gravity;
 pub mod integrate;
+pub mod interrupt;
 pub mod io;
 pub mod kernels;
 pub mod limits;

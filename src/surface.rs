@@ -269,8 +269,18 @@ impl TriangleMesh {
         out
     }
 
-    /// The mesh as a VTK XML PolyData file (`.vtp`), for ParaView series.
-    pub fn to_vtp(&self) -> Vec<u8> {
+    /// Refuses a mesh with a non-finite vertex or normal: what every writer
+    /// of a mesh checks first.
+    pub fn finite(&self) -> Result<(), crate::io::NonFinite> {
+        let points: Vec<f64> = self.vertices.iter().flatten().copied().collect();
+        let normals: Vec<f64> = self.normals.iter().flatten().copied().collect();
+        crate::io::finite_values("vertex", &points, 3)?;
+        crate::io::finite_values("normal", &normals, 3)
+    }
+
+    /// The mesh as a VTK XML PolyData file (`.vtp`), for ParaView series; a
+    /// non-finite vertex is refused.
+    pub fn to_vtp(&self) -> Result<Vec<u8>, crate::io::NonFinite> {
         let points: Vec<f64> = self.vertices.iter().flatten().copied().collect();
         let normals: Vec<f64> = self.normals.iter().flatten().copied().collect();
         crate::io::vtk::triangle_mesh(

@@ -183,6 +183,24 @@ fn nan_max(a: f64, b: f64) -> f64 {
     if a.is_nan() || b.is_nan() { f64::NAN } else { a.max(b) }
 }
 
+/// Why a build without MPI that mpirun started as `size` copies refuses to
+/// run (each would run the whole scene), if it does: for more than one copy.
+pub fn copies_without_mpi(size: usize) -> Option<String> {
+    (size > 1).then(|| {
+        format!(
+            "this sph was built without MPI, and mpirun started {size} copies of it that would each run the whole scene: build it with `cargo build --release --features mpi`"
+        )
+    })
+}
+
+/// The size of the MPI job that started this process, from the launcher's
+/// environment (Open MPI, MPICH and Slurm's PMI), if any.
+pub fn launched_by_mpi() -> Option<usize> {
+    ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE", "MPI_LOCALNRANKS"]
+        .iter()
+        .find_map(|name| std::env::var(name).ok()?.parse().ok())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -249,5 +267,14 @@ mod tests {
             assert_eq!(result, Err(RankFailure { rank: 2, message: "blew up".into() }));
         }
         assert_eq!(Threads::run(3, |comm| comm.all_ok(Ok(()))), vec![Ok(()); 3]);
+    }
+
+    /// The refusal of copies started by mpirun without MPI, tested in every
+    /// build (the whole command is tested in `cli_ranks` without the feature).
+    #[test]
+    fn copies_started_by_mpirun_without_mpi_are_refused_with_the_way_out() {
+        let refusal = copies_without_mpi(4).unwrap();
+        assert!(refusal.contains("started 4 copies") && refusal.contains("--features mpi"), "{refusal}");
+        assert_eq!(copies_without_mpi(1), None, "one copy is a serial run");
     }
 }

@@ -93,6 +93,11 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
         }
         let mut sim = Self::from_scene(scene, kernel)?;
         let n = sim.particles.len();
+        let entropy = sim.settings.entropy.then_some("entropy");
+        let known = |name: &str| VECTORS.iter().chain(SCALARS.iter()).chain(entropy.iter()).any(|k| *k == name);
+        if let Some((name, _)) = state.fields.iter().find(|(name, _)| !known(name)) {
+            return Err(bad(format!("it has a field `{name}` that a run of this scene does not write")));
+        }
         if state.wall.len() != n {
             return Err(bad(format!("{} particles, the scene has {n}", state.wall.len())));
         }

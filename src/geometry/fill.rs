@@ -4,6 +4,7 @@
 //! depth below the surface that wall models use.
 
 use super::{FaceBins, Mesh};
+use crate::interrupt::Interrupted;
 use crate::math::Vector;
 use rayon::prelude::*;
 
@@ -54,25 +55,23 @@ impl<const D: usize> Lattice<D> {
 /// farther than a spacing from the surface have no surface between them
 /// (it would pass within half a spacing of one), so a connected set of such
 /// points is all inside or all outside.
-pub fn volume_points<const D: usize>(mesh: &Mesh<D>, lattice: &Lattice<D>) -> Vec<Vector<D>> {
+pub fn volume_points<const D: usize>(mesh: &Mesh<D>, lattice: &Lattice<D>) -> Result<Vec<Vector<D>>, Interrupted> {
     let (lo, hi) = mesh.bounds();
     let dx = lattice.spacing;
     let first: [i64; D] = std::array::from_fn(|k| ((lo[k] - lattice.origin[k]) / dx).ceil() as i64);
     let last: [i64; D] = std::array::from_fn(|k| ((hi[k] - lattice.origin[k]) / dx).floor() as i64);
     if (0..D).any(|k| last[k] < first[k]) {
-        return Vec::new();
+        return Ok(Vec::new());
     }
     let dims: [usize; D] = std::array::from_fn(|k| (last[k] - first[k] + 1) as usize);
     let points = lattice.points_in(lo, hi);
     debug_assert_eq!(points.len(), dims.iter().product::<usize>());
     let bins = FaceBins::new(mesh, dx);
     let near: Vec<bool> = points.par_iter().with_min_len(256).map(|&p| bins.closest_within(p, dx).is_some()).collect();
-    let mut inside: Vec<Option<bool>> = points
-        .par_iter()
-        .zip(&near)
-        .with_min_len(64)
-        .map(|(&p, &near)| near.then(|| mesh.winding_number(p) > 0.5))
-        .collect();
+    let close: Vec<Vector<D>> = points.iter().zip(&near).filter(|(_, n)| **n).map(|(p, _)| *p).collect();
+    let mut winding = mesh.winding_numbers(&close, "filling a mesh with lattice points")?.into_iter();
+    let mut inside: Vec<Option<bool>> =
+        near.iter().map(|&n| if n { winding.next().map(|w| w > 0.5) } else { None }).collect();
     // Strides of the lexicographic order (the last axis fastest).
     let mut stride = [1usize; D];
     for k in (0..D.saturating_sub(1)).rev() {
@@ -104,7 +103,7 @@ pub fn volume_points<const D: usize>(mesh: &Mesh<D>, lattice: &Lattice<D>) -> Ve
             }
         }
     }
-    points.into_iter().zip(inside).filter_map(|(p, keep)| (keep == Some(true)).then_some(p)).collect()
+    Ok(points.into_iter().zip(inside).filter_map(|(p, keep)| (keep == Some(true)).then_some(p)).collect())
 }
 
 /// Which side of a closed surface is solid.

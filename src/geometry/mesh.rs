@@ -4,6 +4,7 @@
 use super::MeshError;
 use super::ericson2005::closest_on_face;
 use super::jacobson2013::face_winding;
+use crate::interrupt::Interrupted;
 use crate::math::Vector;
 use rayon::prelude::*;
 use std::collections::HashMap;
@@ -192,9 +193,23 @@ impl<const D: usize> Mesh<D> {
         self.face_points().map(|f| face_winding(p, &f)).sum()
     }
 
-    /// Whether each point is inside (winding number above ½), in parallel.
-    pub fn contains_all(&self, points: &[Vector<D>]) -> Vec<bool> {
-        points.par_iter().with_min_len(64).map(|&p| self.winding_number(p) > 0.5).collect()
+    /// Whether each point is inside (winding number above ½), in parallel;
+    /// long work (many points against many faces) reports its progress and
+    /// stops on request ([`crate::interrupt`]).
+    pub fn contains_all(&self, points: &[Vector<D>]) -> Result<Vec<bool>, Interrupted> {
+        self.winding_numbers(points, "testing which points lie inside a mesh")
+            .map(|w| w.into_iter().map(|w| w > 0.5).collect())
+    }
+
+    /// The winding number at each point, in parallel, in pieces (see
+    /// [`contains_all`](Self::contains_all)); `what` names the work.
+    pub fn winding_numbers(&self, points: &[Vector<D>], what: &'static str) -> Result<Vec<f64>, Interrupted> {
+        // Reported when the work is long: beyond ~10⁹ face evaluations (seconds).
+        let report_above = if points.len().saturating_mul(self.faces.len()) > 1_000_000_000 { 0 } else { usize::MAX };
+        let piece = (50_000_000 / self.faces.len().max(1)).clamp(64, 1 << 16);
+        crate::interrupt::in_pieces(what, points, piece, report_above, |chunk| {
+            chunk.par_iter().with_min_len(16).map(|&p| self.winding_number(p)).collect()
+        })
     }
 
     /// The mesh placed by `transform` (the faces turned if the scale mirrors it).

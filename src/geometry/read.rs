@@ -11,7 +11,8 @@ use std::path::Path;
 /// The closed triangle mesh of an `.obj` or `.stl` file.
 pub fn read_mesh(path: &Path) -> Result<Mesh<3>, MeshError> {
     let name = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|e| MeshError::Read { source_name: name.clone(), why: e.to_string() })?;
+    let bytes = crate::io::input::read_bytes(path, "the mesh", crate::io::input::DATA_LIMIT)
+        .map_err(|e| MeshError::Read { source_name: name.clone(), why: e.into_io().to_string() })?;
     parse_mesh(&name, &bytes)
 }
 

@@ -31,6 +31,14 @@ pub enum CheckpointError {
         /// The cause.
         error: std::io::Error,
     },
+    /// A state that is not written (a non-finite value).
+    #[error("{path}: not written: {message}")]
+    NotWritten {
+        /// The file.
+        path: String,
+        /// What is wrong.
+        message: String,
+    },
     /// The content is not a valid checkpoint.
     #[error("{path}: not a valid checkpoint: {message}")]
     Invalid {
@@ -139,6 +147,48 @@ impl Reader<'_> {
     }
 }
 
+/// The most steps a checkpoint may count, and the largest particle id: 2⁵³,
+/// below which every count is exact as a double.
+pub const MAX_COUNT: u64 = 1 << 53;
+
+/// Refuses bookkeeping no run writes: times that are not finite or negative,
+/// counts and ids beyond [`MAX_COUNT`], a frame number beyond the most frames
+/// a run writes, an id twice.
+fn bookkeeping(
+    time: f64,
+    dt: f64,
+    end_time: f64,
+    step: u64,
+    next_frame: u64,
+    id: &[u64],
+    removed: &[u64],
+) -> Result<(), String> {
+    for (what, v) in [("time", time), ("time step", dt)] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(format!("its {what} is {v}, expected a finite number ≥ 0"));
+        }
+    }
+    if !(end_time.is_finite() && end_time > 0.0) {
+        return Err(format!("its end time is {end_time}, expected a finite number > 0"));
+    }
+    if step > MAX_COUNT {
+        return Err(format!("its step count {step} is beyond {MAX_COUNT}"));
+    }
+    let max_frame = crate::scene::MAX_FRAMES as u64 + 1;
+    if next_frame > max_frame {
+        return Err(format!("its next frame number {next_frame} is beyond the {max_frame} frames a run writes"));
+    }
+    if let Some(big) = id.iter().chain(removed).find(|&&i| i > MAX_COUNT) {
+        return Err(format!("a particle id {big} is beyond {MAX_COUNT}"));
+    }
+    let mut all: Vec<u64> = id.iter().chain(removed).copied().collect();
+    all.sort_unstable();
+    if let Some(w) = all.windows(2).find(|w| w.first() == w.get(1)) {
+        return Err(format!("the particle id {} appears twice", w.first().copied().unwrap_or_default()));
+    }
+    Ok(())
+}
+
 fn fnv1a(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x0100_0000_01b3))
 }
@@ -225,6 +275,7 @@ impl RunState {
             if r.at != r.bytes.len() {
                 return Err(format!("{} bytes follow the last field", r.bytes.len() - r.at));
             }
+            bookkeeping(time, dt, end_time, step, next_frame, &id, &removed)?;
             Ok(Self {
                 dimension,
                 scene,
@@ -245,6 +296,16 @@ impl RunState {
 
     /// Writes the checkpoint to `path` atomically and durably.
     pub fn write(&self, path: &Path) -> Result<(), CheckpointError> {
+        let refuse = |message: String| CheckpointError::NotWritten { path: path.display().to_string(), message };
+        for (what, v) in [("time", self.time), ("time step", self.dt), ("end time", self.end_time)] {
+            if !v.is_finite() {
+                return Err(refuse(format!("its {what} is {v}; sph writes finite values only")));
+            }
+        }
+        for (name, values) in &self.fields {
+            let components = values.len() / self.id.len().max(1);
+            super::finite_values(name, values, components).map_err(|e| refuse(e.to_string()))?;
+        }
         write_file(path, self.to_bytes())
             .map_err(|error| CheckpointError::Io { path: path.display().to_string(), error })
     }
@@ -252,7 +313,8 @@ impl RunState {
     /// Reads a checkpoint.
     pub fn read(path: &Path) -> Result<Self, CheckpointError> {
         let name = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|error| CheckpointError::Io { path: name.clone(), error })?;
+        let bytes = super::input::read_bytes(path, "the checkpoint", super::input::DATA_LIMIT)
+            .map_err(|e| CheckpointError::Io { path: name.clone(), error: e.into_io() })?;
         Self::from_bytes(&bytes, &name)
     }
 }

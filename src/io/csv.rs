@@ -9,7 +9,9 @@
 //! 2D, 3D) are required, the others optional. Lines starting with `#` are comments.
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
-use super::{AXES, Record, Snapshot, SnapshotError, excerpt, parse_f64, parse_id, push_f64};
+use super::{
+    AXES, NonFinite, Record, Snapshot, SnapshotError, excerpt, finite_particles, parse_f64, parse_id, push_f64,
+};
 use crate::particles::Particles;
 
 /// The header of a particle CSV in `D` dimensions.
@@ -28,13 +30,15 @@ fn header_with<const D: usize>(extra: &[&str]) -> String {
 }
 
 /// The particles as CSV text, with [`header`].
-pub fn to_string<const D: usize>(particles: &Particles<D>) -> String {
+pub fn to_string<const D: usize>(particles: &Particles<D>) -> Result<String, NonFinite> {
     to_string_with(particles, &[])
 }
 
 /// The particles as CSV text with `extra` named columns of per-particle
-/// values after the others (a gas's `internal_energy`, `smoothing_length`).
-pub fn to_string_with<const D: usize>(particles: &Particles<D>, extra: &[(&str, &[f64])]) -> String {
+/// values after the others (a gas's `internal_energy`, `smoothing_length`);
+/// a non-finite value is refused.
+pub fn to_string_with<const D: usize>(particles: &Particles<D>, extra: &[(&str, &[f64])]) -> Result<String, NonFinite> {
+    finite_particles(particles, extra)?;
     let names: Vec<&str> = extra.iter().map(|e| e.0).collect();
     let mut out = header_with::<D>(&names);
     out.push('\n');
@@ -51,12 +55,19 @@ pub fn to_string_with<const D: usize>(particles: &Particles<D>, extra: &[(&str, 
         }
         out.push('\n');
     }
-    out
+    Ok(out)
 }
+
+/// The columns a CSV snapshot may have: those sph writes (a gas's frames add
+/// `internal_energy` and `smoothing_length`, which are read past).
+pub const COLUMNS: [&str; 12] =
+    ["id", "mass", "x", "y", "z", "vx", "vy", "vz", "density", "pressure", "internal_energy", "smoothing_length"];
 
 /// Parses CSV text; `source` names it in messages.
 pub fn parse(content: &str, source: &str) -> Result<Snapshot, SnapshotError> {
     let malformed = |line: usize, message: String| SnapshotError::Malformed { path: source.to_string(), line, message };
+    // A byte-order mark (spreadsheets write one) is not part of the first column's name.
+    let content = content.strip_prefix('\u{feff}').unwrap_or(content);
     let mut lines = content
         .lines()
         .enumerate()
@@ -66,6 +77,17 @@ pub fn parse(content: &str, source: &str) -> Result<Snapshot, SnapshotError> {
         return Err(malformed(1, "expected a header line such as `x,y`, found an empty file".into()));
     };
     let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    for (k, name) in names.iter().enumerate() {
+        if names[..k].contains(name) {
+            return Err(malformed(header_line, format!("column `{}` appears twice in the header", excerpt(name))));
+        }
+        if !COLUMNS.contains(name) {
+            return Err(malformed(
+                header_line,
+                format!("unknown column `{}`; the columns are {}", excerpt(name), COLUMNS.join(", ")),
+            ));
+        }
+    }
     let column = |name: &str| names.iter().position(|&n| n == name);
     let dimension = AXES.iter().take_while(|a| column(a).is_some()).count();
     if dimension == 0 {
@@ -122,7 +144,7 @@ mod tests {
         p.density[2] = std::f64::consts::PI;
         p.pressure[0] = -2.5;
         p.id = vec![10, 4, 99];
-        let text = to_string(&p);
+        let text = to_string(&p).unwrap();
         assert!(text.starts_with("id,mass,x,y,z,vx,vy,vz,density,pressure\n"));
         let back = parse(&text, "test").unwrap().into_particles::<3>(0.0).unwrap();
         assert_eq!(back, p);
@@ -143,6 +165,8 @@ mod tests {
         let err = parse("x,y\n1,2,3\n", "f.csv").unwrap_err().to_string();
         assert!(err.contains("line 2") && err.contains("expected 2 fields"), "{err}");
         let err = parse("a,b\n1,2\n", "f.csv").unwrap_err().to_string();
+        assert!(err.contains("line 1") && err.contains("unknown column `a`"), "{err}");
+        let err = parse("y,mass\n1,2\n", "f.csv").unwrap_err().to_string();
         assert!(err.contains("line 1") && err.contains("`x` column"), "{err}");
         let err = parse("x,z\n1,2\n", "f.csv").unwrap_err().to_string();
         assert!(err.contains("`z` without"), "{err}");

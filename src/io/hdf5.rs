@@ -151,6 +151,8 @@ pub struct Frame<'a, const D: usize> {
 
 /// Writes `frame` to `path` atomically (a temporary, flushed, then renamed).
 pub fn write<const D: usize>(path: &Path, frame: &Frame<D>) -> std::io::Result<()> {
+    let extra: Vec<(&str, &[f64])> = frame.extra.iter().map(|(q, v)| (q.name, *v)).collect();
+    super::finite_particles(frame.particles, &extra).map_err(std::io::Error::other)?;
     super::atomic::write_with(path, |temporary| write_file(temporary, frame).map_err(std::io::Error::other))
 }
 
@@ -284,6 +286,8 @@ fn describe(dataset: &h5::Dataset, q: Quantity, units: Units) -> h5::Result<()> 
 pub fn read(path: &Path) -> Result<Snapshot, SnapshotError> {
     let source = path.display().to_string();
     let malformed = |message: String| SnapshotError::Binary { path: source.clone(), message };
+    super::input::check(path, "the snapshot", super::input::DATA_LIMIT)
+        .map_err(|e| SnapshotError::Io { path: source.clone(), error: e.into_io() })?;
     let file = h5::File::open(path).map_err(|e| malformed(format!("not an HDF5 file that can be read: {e}")))?;
     let dimension = match file.group("Header").and_then(|h| h.attr("Dimension")).and_then(|a| a.read_raw::<i32>()) {
         Ok(d) => match d.first() {

@@ -7,6 +7,7 @@
 //!   GADGET, for h5py and swiftsimio;
 //! - [`vtk`]: VTK XML files and `.pvd` series for ParaView;
 //! - [`checkpoint`]: the whole state of a run, for restarts;
+//! - [`input`]: input files read safely (regular files only, with a size limit);
 //! - [`atomic`]: files that appear whole or not at all (a temporary, flushed
 //!   to the disk, then a rename);
 //! - [`run_folder`]: the folders commands write into, marked, locked and
@@ -20,6 +21,7 @@ pub mod checkpoint;
 pub mod csv;
 #[cfg(feature = "hdf5")]
 pub mod hdf5;
+pub mod input;
 pub mod ply;
 pub mod run_folder;
 pub mod text;
@@ -30,6 +32,46 @@ use crate::particles::Particles;
 use std::fmt::Write as _;
 use std::path::Path;
 use thiserror::Error;
+
+/// A value that is not finite: every writer refuses it, so that no file of
+/// sph holds a NaN or an infinity.
+#[derive(Clone, Debug, Error, PartialEq)]
+#[error("particle {particle} has a non-finite {field} ({value}); sph writes finite values only")]
+pub struct NonFinite {
+    /// The field.
+    pub field: String,
+    /// The particle's index (its row).
+    pub particle: usize,
+    /// The value.
+    pub value: f64,
+}
+
+/// Refuses a non-finite value of `values`, a field of `components` values
+/// per particle.
+pub fn finite_values(field: &str, values: &[f64], components: usize) -> Result<(), NonFinite> {
+    match values.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(k) => Err(NonFinite { field: field.to_string(), particle: k / components.max(1), value: values[k] }),
+    }
+}
+
+/// Refuses particles with a non-finite mass, position, velocity, density,
+/// pressure or `extra` value.
+pub fn finite_particles<const D: usize>(p: &Particles<D>, extra: &[(&str, &[f64])]) -> Result<(), NonFinite> {
+    finite_values("mass", &p.mass, 1)?;
+    finite_values("density", &p.density, 1)?;
+    finite_values("pressure", &p.pressure, 1)?;
+    for (name, v) in [("position", &p.position), ("velocity", &p.velocity)] {
+        if let Some(k) = v.iter().position(|x| !x.0.iter().all(|c| c.is_finite())) {
+            let value = v[k].0.iter().copied().find(|c| !c.is_finite()).unwrap_or(f64::NAN);
+            return Err(NonFinite { field: name.to_string(), particle: k, value });
+        }
+    }
+    for (name, values) in extra {
+        finite_values(name, values, 1)?;
+    }
+    Ok(())
+}
 
 /// A snapshot that cannot be read, with the place and what was expected.
 #[derive(Debug, Error)]
@@ -114,10 +156,12 @@ impl Snapshot {
             });
         }
         if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("ply")) {
-            let bytes = std::fs::read(path).map_err(|error| SnapshotError::Io { path: name.clone(), error })?;
+            let bytes = input::read_bytes(path, "the snapshot", input::DATA_LIMIT)
+                .map_err(|e| SnapshotError::Io { path: name.clone(), error: e.into_io() })?;
             return ply::parse(&bytes, &name);
         }
-        let content = std::fs::read_to_string(path).map_err(|error| SnapshotError::Io { path: name.clone(), error })?;
+        let content = input::read_text_up_to(path, "the snapshot", input::DATA_LIMIT)
+            .map_err(|e| SnapshotError::Io { path: name.clone(), error: e.into_io() })?;
         let is_csv = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("csv"))
             || content
                 .lines()

@@ -24,20 +24,22 @@
 //! `z = 0` with `vz = 0`, and the `dimension` comment tells the reader so.
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
-use super::{AXES, Record, Snapshot, SnapshotError};
+use super::{AXES, NonFinite, Record, Snapshot, SnapshotError, finite_particles};
 use crate::particles::Particles;
 
 /// The properties of a vertex, in file order.
 const PROPERTIES: [&str; 10] = ["x", "y", "z", "vx", "vy", "vz", "density", "pressure", "mass", "id"];
 
 /// The particles as a binary PLY file.
-pub fn to_bytes<const D: usize>(particles: &Particles<D>) -> Vec<u8> {
+pub fn to_bytes<const D: usize>(particles: &Particles<D>) -> Result<Vec<u8>, NonFinite> {
     to_bytes_with(particles, &[])
 }
 
 /// [`to_bytes`] with `extra` named properties of per-particle values after
-/// the others (`wall`, a gas's `internal_energy`, `smoothing_length`).
-pub fn to_bytes_with<const D: usize>(particles: &Particles<D>, extra: &[(&str, &[f64])]) -> Vec<u8> {
+/// the others (`wall`, a gas's `internal_energy`, `smoothing_length`); a
+/// non-finite value is refused.
+pub fn to_bytes_with<const D: usize>(particles: &Particles<D>, extra: &[(&str, &[f64])]) -> Result<Vec<u8>, NonFinite> {
+    finite_particles(particles, extra)?;
     let mut header = format!(
         "ply\nformat binary_little_endian 1.0\ncomment sph particles, dimension {D}\nelement vertex {}\n",
         particles.len()
@@ -60,7 +62,7 @@ pub fn to_bytes_with<const D: usize>(particles: &Particles<D>, extra: &[(&str, &
             out.extend_from_slice(&v.to_le_bytes());
         }
     }
-    out
+    Ok(out)
 }
 
 /// Parses a PLY file of `vertex` elements with `double` or `float`
@@ -117,6 +119,9 @@ pub fn parse(bytes: &[u8], source: &str) -> Result<Snapshot, SnapshotError> {
                         ));
                     }
                 };
+                if properties.iter().any(|p| p.0 == *name) {
+                    return Err(malformed(line, format!("property `{name}` appears twice")));
+                }
                 properties.push((name.to_string(), size));
             }
             _ => return Err(malformed(line, format!("unexpected header line `{text}`"))),
@@ -130,13 +135,19 @@ pub fn parse(bytes: &[u8], source: &str) -> Result<Snapshot, SnapshotError> {
     if axes.len() != 3 {
         return Err(malformed(1, "expected properties x, y and z".into()));
     }
-    let rows = if binary { binary_rows(body, count, &properties) } else { ascii_rows(body, count, properties.len()) };
-    let rows = rows.map_err(|message| malformed(end, message))?;
+    // Lines are counted from the header's: `end_header` is on line `end_line`.
+    let end_line = header.lines().count() + 1;
+    let rows = if binary {
+        binary_rows(body, count, &properties).map_err(|message| malformed(end_line, message))?
+    } else {
+        ascii_rows(body, count, properties.len()).map_err(|(k, message)| malformed(end_line + k, message))?
+    };
     if rows.is_empty() {
-        return Err(malformed(end, "the file holds no vertices".into()));
+        return Err(malformed(end_line, "the file holds no vertices".into()));
     }
     if let Some(k) = rows.iter().position(|row| axes[..dimension].iter().any(|&c| !row[c].is_finite())) {
-        return Err(malformed(end, format!("vertex {k} has a position that is not finite")));
+        let line = if binary { end_line } else { end_line + 1 + k };
+        return Err(malformed(line, format!("vertex {k} has a position that is not finite")));
     }
     let velocity: Option<Vec<usize>> = ["vx", "vy", "vz"].iter().map(|v| column(v)).collect();
     let records = rows
@@ -162,8 +173,14 @@ fn find(haystack: &[u8], needle: &[u8]) -> Option<usize> {
 fn binary_rows(body: &[u8], count: usize, properties: &[(String, usize)]) -> Result<Vec<Vec<f64>>, String> {
     let width: usize = properties.iter().map(|p| p.1).sum();
     let need = count.checked_mul(width).filter(|&n| n <= body.len());
-    if need.is_none() {
+    let Some(need) = need else {
         return Err(format!("{count} vertices of {width} bytes each, the file holds {} bytes", body.len()));
+    };
+    if body.len() > need {
+        return Err(format!(
+            "{} bytes follow the {count} vertices of {width} bytes each that the header announces",
+            body.len() - need
+        ));
     }
     Ok(body
         .chunks_exact(width)
@@ -185,24 +202,29 @@ fn binary_rows(body: &[u8], count: usize, properties: &[(String, usize)]) -> Res
         .collect())
 }
 
-/// `count` rows of `columns` numbers in text.
-fn ascii_rows(body: &[u8], count: usize, columns: usize) -> Result<Vec<Vec<f64>>, String> {
-    let text = std::str::from_utf8(body).map_err(|_| "the ASCII body is not text".to_string())?;
-    let rows: Vec<Vec<f64>> = text
-        .lines()
-        .filter(|l| !l.trim().is_empty())
-        .take(count)
-        .enumerate()
-        .map(|(k, l)| {
-            let row: Result<Vec<f64>, _> = l.split_whitespace().map(str::parse::<f64>).collect();
-            match row {
-                Ok(row) if row.len() == columns => Ok(row),
-                _ => Err(format!("vertex {k}: expected {columns} numbers, found `{}`", super::excerpt(l))),
+/// `count` rows of `columns` numbers in text; an error with the line of it
+/// counted from `end_header` (1 for the first line after it).
+fn ascii_rows(body: &[u8], count: usize, columns: usize) -> Result<Vec<Vec<f64>>, (usize, String)> {
+    let text = std::str::from_utf8(body).map_err(|_| (1, "the ASCII body is not text".to_string()))?;
+    let mut rows: Vec<Vec<f64>> = Vec::with_capacity(count.min(1 << 20));
+    for (line, l) in text.lines().enumerate().map(|(k, l)| (k + 1, l)).filter(|(_, l)| !l.trim().is_empty()) {
+        if rows.len() == count {
+            return Err((
+                line,
+                format!("data follows the {count} vertices the header announces: `{}`", super::excerpt(l)),
+            ));
+        }
+        let row: Result<Vec<f64>, _> = l.split_whitespace().map(str::parse::<f64>).collect();
+        match row {
+            Ok(row) if row.len() == columns => rows.push(row),
+            _ => {
+                let k = rows.len();
+                return Err((line, format!("vertex {k}: expected {columns} numbers, found `{}`", super::excerpt(l))));
             }
-        })
-        .collect::<Result<_, _>>()?;
+        }
+    }
     if rows.len() < count {
-        return Err(format!("{count} vertices announced, {} found", rows.len()));
+        return Err((text.lines().count().max(1), format!("{count} vertices announced, {} found", rows.len())));
     }
     Ok(rows)
 }
@@ -235,7 +257,7 @@ mod tests {
     fn particles_read_back_exactly() {
         fn check<const D: usize>() {
             let p = particles::<D>();
-            let bytes = to_bytes_with(&p, &[("wall", &[0.0, 1.0, 0.0])]);
+            let bytes = to_bytes_with(&p, &[("wall", &[0.0, 1.0, 0.0])]).unwrap();
             let back = parse(&bytes, "test.ply").unwrap().into_particles::<D>(0.0).unwrap();
             assert!(back == p, "{D}D: {back:?}");
         }
@@ -247,7 +269,7 @@ mod tests {
     /// particles lie at z = 0.
     #[test]
     fn the_header_announces_every_vertex_and_property() {
-        let bytes = to_bytes(&particles::<2>());
+        let bytes = to_bytes(&particles::<2>()).unwrap();
         let end = find(&bytes, b"end_header\n").unwrap() + "end_header\n".len();
         let header = std::str::from_utf8(&bytes[..end]).unwrap();
         assert!(header.starts_with("ply\nformat binary_little_endian 1.0\n"), "{header}");
@@ -283,7 +305,7 @@ mod tests {
             b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nend_header\n0 1\n",
             "x, y and z",
         );
-        let mut short = to_bytes(&particles::<3>());
+        let mut short = to_bytes(&particles::<3>()).unwrap();
         short.truncate(short.len() - 1);
         refused(&short, "bytes");
         refused(b"ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 1 2\n", "2 vertices announced");

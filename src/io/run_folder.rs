@@ -133,6 +133,18 @@ pub enum FolderError {
         /// `continue it with …; `, or nothing.
         way_out: String,
     },
+    /// A symbolic link where the folder or a file of it goes.
+    #[error(
+        "`{path}` is a symbolic link{target}; sph does not write or delete through links in its folders: {way_out}"
+    )]
+    Link {
+        /// The link.
+        path: String,
+        /// ` to …, which does not exist`, or nothing.
+        target: String,
+        /// What to do.
+        way_out: String,
+    },
     /// Another process holds the folder's lock.
     #[error("another sph process{pid} is writing into `{path}`; wait for it to finish or choose another --out")]
     Busy {
@@ -172,6 +184,9 @@ pub struct RunFolder {
     created: bool,
     /// Whether the command has ended ([`RunFolder::finish`]).
     ended: bool,
+    /// The folder as it was found, for a command that ends having written
+    /// nothing: the earlier manifest's text, and whether the lock file existed.
+    found: (Option<Vec<u8>>, bool),
     _lock: fs::File,
 }
 
@@ -194,6 +209,39 @@ pub fn clean_path(path: &Path) -> PathBuf {
         }
     }
     if out.as_os_str().is_empty() { PathBuf::from(".") } else { out }
+}
+
+/// Where `path` leads on this machine: absolute, with every symbolic link of
+/// the part that exists resolved, and the rest (folders not made yet) cleaned
+/// lexically; so that `run`, `./run/`, `/abs/run` and a link to it compare
+/// equal. Falls back to the cleaned path where the current folder is unknown.
+pub fn resolved_path(path: &Path) -> PathBuf {
+    let absolute = if path.is_absolute() {
+        path.to_path_buf()
+    } else {
+        match std::env::current_dir() {
+            Ok(here) => here.join(path),
+            Err(_) => return clean_path(path),
+        }
+    };
+    let absolute = clean_path(&absolute);
+    // The longest prefix that exists, resolved; the rest appended.
+    let mut rest = Vec::new();
+    let mut head = absolute.as_path();
+    loop {
+        if let Ok(real) = fs::canonicalize(head) {
+            let mut out = real;
+            out.extend(rest.iter().rev());
+            return clean_path(&out);
+        }
+        match (head.parent(), head.file_name()) {
+            (Some(parent), Some(name)) => {
+                rest.push(name.to_os_string());
+                head = parent;
+            }
+            _ => return absolute,
+        }
+    }
 }
 
 /// A scene name made safe as one folder name: path separators and other
@@ -289,13 +337,28 @@ impl RunFolder {
         let existed = match fs::metadata(&path) {
             Ok(m) if m.is_dir() => true,
             Ok(_) => return Err(FolderError::NotADirectory(shown)),
-            Err(e) if e.kind() == io::ErrorKind::NotFound => false,
+            Err(e) if matches!(e.kind(), io::ErrorKind::NotFound | io::ErrorKind::NotADirectory) => {
+                if let Ok(target) = fs::read_link(&path) {
+                    return Err(FolderError::Link {
+                        path: shown,
+                        target: format!(" to `{}`, which does not exist", target.display()),
+                        way_out: "make the folder it points to, or choose another --out".into(),
+                    });
+                }
+                // A file on the way: `file/sub`.
+                if let Some(file) = path.ancestors().skip(1).find(|a| fs::metadata(a).is_ok_and(|m| !m.is_dir())) {
+                    return Err(FolderError::NotADirectory(file.display().to_string()));
+                }
+                false
+            }
             Err(error) => return Err(FolderError::Io { path: shown, error }),
         };
-        // Refuse a folder that is not ours before touching it.
+        // Refuse a folder that is not ours before touching it. Temporaries of
+        // ours are not counted: another sph may be claiming the folder right
+        // now, and the lock below tells.
         if existed
             && read_manifest(&path)?.is_none()
-            && let Some(example) = contents(&path)?.into_iter().next()
+            && let Some(example) = contents(&path)?.into_iter().find(|name| !is_temporary(name))
         {
             return Err(FolderError::Foreign { path: shown, example });
         }
@@ -303,6 +366,14 @@ impl RunFolder {
             fs::create_dir_all(&path).map_err(io_error(&path))?;
         }
         let lock_path = path.join(LOCK);
+        if fs::symlink_metadata(&lock_path).is_ok_and(|m| m.file_type().is_symlink()) {
+            return Err(FolderError::Link {
+                path: lock_path.display().to_string(),
+                target: String::new(),
+                way_out: "remove it, or choose another --out".into(),
+            });
+        }
+        let found = (fs::read(path.join(MANIFEST)).ok(), lock_path.exists());
         let lock = fs::OpenOptions::new()
             .create(true)
             .truncate(false)
@@ -325,6 +396,7 @@ impl RunFolder {
             touched: BTreeSet::new(),
             created: !existed,
             ended: true,
+            found,
             _lock: lock,
         };
         match folder._lock.try_lock() {
@@ -447,6 +519,13 @@ impl RunFolder {
                     error: io::Error::new(io::ErrorKind::InvalidInput, "not a path inside the run folder"),
                 });
             }
+            if let Some(link) = self.link_on_the_way(name) {
+                return Err(FolderError::Link {
+                    path: link.display().to_string(),
+                    target: String::new(),
+                    way_out: "replace it by a folder (or remove it), or choose another --out".into(),
+                });
+            }
             if let Some(parent) = Path::new(name).parent().filter(|p| !p.as_os_str().is_empty()) {
                 let dir = self.path.join(parent);
                 fs::create_dir_all(&dir).map_err(io_error(&dir))?;
@@ -458,6 +537,22 @@ impl RunFolder {
             self.save()?;
         }
         Ok(self.path.join(names.first().copied().unwrap_or("")))
+    }
+
+    /// The first folder on the way to `name` (inside the folder) that is a
+    /// symbolic link, if any.
+    fn link_on_the_way(&self, name: &str) -> Option<PathBuf> {
+        let mut at = self.path.clone();
+        let parent = Path::new(name).parent()?;
+        for part in parent.components() {
+            at.push(part);
+            match fs::symlink_metadata(&at) {
+                Ok(m) if m.file_type().is_symlink() => return Some(at),
+                Ok(_) => {}
+                Err(_) => return None,
+            }
+        }
+        None
     }
 
     /// Records `name` and writes it atomically.
@@ -479,6 +574,9 @@ impl RunFolder {
                 continue;
             }
             let full = self.path.join(name);
+            if self.link_on_the_way(name).is_some() {
+                continue;
+            }
             match fs::symlink_metadata(&full) {
                 Ok(m) if m.is_file() => fs::remove_file(&full).map_err(io_error(&full))?,
                 _ => continue,
@@ -489,9 +587,12 @@ impl RunFolder {
                 parent = p.parent();
             }
         }
-        // Deepest first; a folder that still holds anything stays.
+        // Deepest first; a folder that still holds anything stays, and a link is no folder of ours.
         for dir in parents.iter().rev() {
-            let _ = fs::remove_dir(self.path.join(dir));
+            let full = self.path.join(dir);
+            if fs::symlink_metadata(&full).is_ok_and(|m| m.is_dir()) {
+                let _ = fs::remove_dir(full);
+            }
         }
         self.save()?;
         sync_directory(&self.path).map_err(io_error(&self.path))
@@ -518,11 +619,20 @@ impl Drop for RunFolder {
         if self.ended {
             return;
         }
-        // A folder this process made and wrote nothing into goes again.
-        if self.created && self.touched.is_empty() {
-            let _ = fs::remove_file(self.path.join(MANIFEST));
-            let _ = fs::remove_file(self.path.join(LOCK));
-            let _ = fs::remove_dir(&self.path);
+        // A command that wrote nothing leaves the folder as it found it: one
+        // it made goes again, one it found gets its earlier manifest back.
+        if self.touched.is_empty() {
+            let (manifest, lock) = &self.found;
+            let _ = match manifest {
+                Some(text) => write_file(&self.path.join(MANIFEST), text),
+                None => fs::remove_file(self.path.join(MANIFEST)),
+            };
+            if !lock {
+                let _ = fs::remove_file(self.path.join(LOCK));
+            }
+            if self.created {
+                let _ = fs::remove_dir(&self.path);
+            }
             return;
         }
         self.manifest.status = Status::Failed;

@@ -23,11 +23,14 @@
 //! around keys and values is ignored.
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
 
-use super::{AXES, Record, Snapshot, SnapshotError, excerpt, parse_f64, parse_id, push_f64};
+use super::{
+    AXES, NonFinite, Record, Snapshot, SnapshotError, excerpt, finite_particles, parse_f64, parse_id, push_f64,
+};
 use crate::particles::Particles;
 
-/// The particles as a text snapshot.
-pub fn to_string<const D: usize>(particles: &Particles<D>) -> String {
+/// The particles as a text snapshot; a non-finite value is refused.
+pub fn to_string<const D: usize>(particles: &Particles<D>) -> Result<String, NonFinite> {
+    finite_particles(particles, &[])?;
     let mut out = format!("# sph text snapshot: {D}D, {} particles\n", particles.len());
     let line = |out: &mut String, indent: &str, key: &str, value: f64| {
         out.push_str(indent);
@@ -49,7 +52,7 @@ pub fn to_string<const D: usize>(particles: &Particles<D>) -> String {
         line(&mut out, "", "density", particles.density[i]);
         line(&mut out, "", "pressure", particles.pressure[i]);
     }
-    out
+    Ok(out)
 }
 
 /// Parses a text snapshot; `source` names it in messages.
@@ -62,6 +65,8 @@ pub fn parse(content: &str, source: &str) -> Result<Snapshot, SnapshotError> {
         .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'))
         .peekable();
     let mut records: Vec<Record> = Vec::new();
+    // The line each block starts on, and the keys it has.
+    let mut blocks: Vec<(usize, Vec<&str>)> = Vec::new();
     let mut dimension: Option<usize> = None;
     let mut last_line = 0;
     while let Some((line, text)) = lines.next() {
@@ -74,11 +79,16 @@ pub fn parse(content: &str, source: &str) -> Result<Snapshot, SnapshotError> {
                 return Err(malformed(line, format!("expected particle #{}, found #{index}", records.len() + 1)));
             }
             records.push(Record::default());
+            blocks.push((line, Vec::new()));
             continue;
         }
-        let Some(record) = records.last_mut() else {
+        let (Some(record), Some((_, keys))) = (records.last_mut(), blocks.last_mut()) else {
             return Err(malformed(line, format!("expected `Particle #: 1`, found `{}`", excerpt(text))));
         };
+        if keys.contains(&key) {
+            return Err(malformed(line, format!("particle #{} has `{key}` twice", records.len())));
+        }
+        keys.push(key);
         let number = |what: &str| parse_f64(value, what).map_err(|m| malformed(line, m));
         match key {
             "id" => record.id = Some(parse_id(value, "id").map_err(|m| malformed(line, m))?),
@@ -127,6 +137,29 @@ pub fn parse(content: &str, source: &str) -> Result<Snapshot, SnapshotError> {
     if let Some((k, _)) = records.iter().enumerate().find(|(_, r)| r.position.is_empty()) {
         return Err(malformed(last_line, format!("particle #{} has no position", k + 1)));
     }
+    // Every block has the fields of the first: a block missing one is a damaged file.
+    if let Some((first, rest)) = blocks.split_first() {
+        for (k, (line, keys)) in rest.iter().enumerate() {
+            if let Some(missing) = first.1.iter().find(|key| !keys.contains(key)) {
+                return Err(malformed(
+                    *line,
+                    format!(
+                        "particle #{} has no `{missing}`, which particle #1 has (every block has the same fields)",
+                        k + 2
+                    ),
+                ));
+            }
+            if let Some(extra) = keys.iter().find(|key| !first.1.contains(key)) {
+                return Err(malformed(
+                    *line,
+                    format!(
+                        "particle #{} has `{extra}`, which particle #1 has not (every block has the same fields)",
+                        k + 2
+                    ),
+                ));
+            }
+        }
+    }
     if records.is_empty() {
         return Err(SnapshotError::Mismatch {
             path: source.to_string(),
@@ -155,7 +188,7 @@ mod tests {
             p.density[1] = 1.0000000000000002;
             p.pressure[3] = 1e22;
             p.id = vec![3, 2, 1, 0];
-            let text = to_string(&p);
+            let text = to_string(&p).unwrap();
             let back = parse(&text, "t").unwrap();
             assert_eq!(back.dimension, D);
             assert_eq!(back.into_particles::<D>(0.0).unwrap(), p);
@@ -167,13 +200,24 @@ mod tests {
 
     #[test]
     fn minimal_blocks_in_the_report_layout_are_read() {
-        let text = "Particle #: 1\nmass: 0.5\nposition:\n\tx: 0.25\n\ty: 0.75\nvelocity:\n\tx: 0\n\ty: 0\ndensity: 0\n\
+        let text = "Particle #: 1\nmass: 0.5\nposition:\n\tx: 0.25\n\ty: 0.75\n\
                     Particle #: 2\nmass: 0.5\nposition:\n\tx: 0.5\n\ty: 0.5\n";
         let s = parse(text, "t").unwrap();
         assert_eq!(s.dimension, 2);
         let p = s.into_particles::<2>(1.0).unwrap();
         assert_eq!(p.id, vec![0, 1]);
         assert_eq!(p.position[1], Vector::new([0.5, 0.5]));
+    }
+
+    #[test]
+    fn a_block_missing_or_adding_a_field_is_refused() {
+        let full = "Particle #: 1\nmass: 0.5\nposition:\n\tx: 0.25\n\ty: 0.75\nvelocity:\n\tx: 0\n\ty: 0\n";
+        let minimal = "Particle #: 2\nmass: 0.5\nposition:\n\tx: 0.5\n\ty: 0.5\n";
+        let err = parse(&format!("{full}{minimal}"), "t").unwrap_err().to_string();
+        assert!(err.contains("particle #2 has no `velocity`"), "{err}");
+        let swapped = format!("{}{}", minimal.replace("#: 2", "#: 1"), full.replace("#: 1", "#: 2"));
+        let err = parse(&swapped, "t").unwrap_err().to_string();
+        assert!(err.contains("has `velocity`, which particle #1 has not"), "{err}");
     }
 
     #[test]

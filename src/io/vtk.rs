@@ -5,6 +5,7 @@
 //! Points always have three coordinates (zero-padded in 1D and 2D), as VTK
 //! requires; vector fields likewise.
 
+use super::{NonFinite, finite_values};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -94,25 +95,42 @@ fn i64_bytes(values: impl Iterator<Item = i64>) -> Vec<u8> {
     values.flat_map(|x| x.to_le_bytes()).collect()
 }
 
-/// The bytes of a `.vtu` file: `points` holds `dim` coordinates per point.
-pub fn unstructured_grid(points: &[f64], dim: usize, fields: &[Field]) -> Vec<u8> {
+/// Refuses non-finite points or field values.
+fn finite(points: &[f64], dim: usize, fields: &[Field]) -> Result<(), NonFinite> {
+    finite_values("position", points, dim)?;
+    for field in fields {
+        match field {
+            Field::Scalar(name, v) => finite_values(name, v, 1)?,
+            Field::Vector(name, v, c) => finite_values(name, v, *c)?,
+            Field::Integer(..) => {}
+        }
+    }
+    Ok(())
+}
+
+/// The bytes of a `.vtu` file: `points` holds `dim` coordinates per point;
+/// a non-finite value is refused.
+pub fn unstructured_grid(points: &[f64], dim: usize, fields: &[Field]) -> Result<Vec<u8>, NonFinite> {
+    finite(points, dim, fields)?;
     let n = points.len() / dim.max(1);
     let mut file = Appended::new("UnstructuredGrid", &format!("NumberOfPoints=\"{n}\" NumberOfCells=\"{n}\""));
     file.points(points, dim, fields);
     // One VTK_VERTEX (type 1) per point.
     file.cells("Cells", i64_bytes(0..n as i64), i64_bytes(1..n as i64 + 1), Some(vec![1u8; n]));
-    file.finish("UnstructuredGrid")
+    Ok(file.finish("UnstructuredGrid"))
 }
 
 /// The bytes of a `.vtp` file of a triangle mesh: `points` holds three
-/// coordinates per vertex, `fields` one value (or vector) per vertex.
-pub fn triangle_mesh(points: &[f64], triangles: &[[usize; 3]], fields: &[Field]) -> Vec<u8> {
+/// coordinates per vertex, `fields` one value (or vector) per vertex; a
+/// non-finite value is refused.
+pub fn triangle_mesh(points: &[f64], triangles: &[[usize; 3]], fields: &[Field]) -> Result<Vec<u8>, NonFinite> {
+    finite(points, 3, fields)?;
     let (n, t) = (points.len() / 3, triangles.len());
     let mut file = Appended::new("PolyData", &format!("NumberOfPoints=\"{n}\" NumberOfPolys=\"{t}\""));
     file.points(points, 3, fields);
     let corners = triangles.iter().flatten().map(|&v| v as i64);
     file.cells("Polys", i64_bytes(corners), i64_bytes((1..=t as i64).map(|k| 3 * k)), None);
-    file.finish("PolyData")
+    Ok(file.finish("PolyData"))
 }
 
 fn f64_bytes(values: impl Iterator<Item = f64>) -> Vec<u8> {
@@ -142,7 +160,7 @@ pub type Arrays = Vec<(String, Vec<u8>)>;
 /// Reads back the point count and the raw appended arrays of a file written
 /// by [`unstructured_grid`] or [`triangle_mesh`] (for tests and tools).
 pub fn read_arrays(path: &Path) -> std::io::Result<(usize, Arrays)> {
-    let bytes = std::fs::read(path)?;
+    let bytes = super::input::read_bytes(path, "the VTU file", super::input::DATA_LIMIT).map_err(|e| e.into_io())?;
     let bad = |m: &str| std::io::Error::new(std::io::ErrorKind::InvalidData, m.to_string());
     let marker = bytes.windows(4).position(|w| w == b"   _").ok_or_else(|| bad("no appended data"))? + 4;
     let text = String::from_utf8_lossy(&bytes[..marker]);
@@ -182,7 +200,8 @@ mod tests {
             &points,
             2,
             &[Field::Scalar("density", &density), Field::Vector("velocity", &velocity, 2), Field::Integer("id", &ids)],
-        );
+        )
+        .unwrap();
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("f.vtu");
         std::fs::write(&path, &bytes).unwrap();
@@ -199,7 +218,7 @@ mod tests {
         // A triangle mesh: two triangles on four vertices.
         let square = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 1.0, 0.0];
         let path = dir.path().join("s.vtp");
-        std::fs::write(&path, triangle_mesh(&square, &[[0, 1, 2], [0, 2, 3]], &[])).unwrap();
+        std::fs::write(&path, triangle_mesh(&square, &[[0, 1, 2], [0, 2, 3]], &[]).unwrap()).unwrap();
         let (n, arrays) = read_arrays(&path).unwrap();
         let as_i64 =
             |b: &[u8]| b.chunks_exact(8).map(|c| i64::from_le_bytes(c.try_into().unwrap())).collect::<Vec<_>>();

@@ -675,6 +675,7 @@ impl GasScene {
             (GravityUnits::Code, Some(c)) if !(c > 0.0 && c.is_finite()) => {
                 return fail("gravity.constant", format!("G must be > 0 and finite, got {}", num(c)));
             }
+            (GravityUnits::Code, Some(c)) => bounded("gravity.constant", c)?,
             _ => {}
         }
         if !(0.0..=1.0).contains(&g.theta) {
@@ -702,6 +703,9 @@ impl GasScene {
                     positive(&format!("initial.{side}.density"), s.density)?;
                     positive(&format!("initial.{side}.pressure"), s.pressure)?;
                     super::finite(&format!("initial.{side}.velocity"), s.velocity)?;
+                    for (what, v) in [("density", s.density), ("pressure", s.pressure), ("velocity", s.velocity)] {
+                        bounded(&format!("initial.{side}.{what}"), v)?;
+                    }
                 }
                 if let Some(x) = interface
                     && !(*x > dom.min[0] && *x < dom.max[0])
@@ -719,6 +723,11 @@ impl GasScene {
                 positive("initial.energy", *energy)?;
                 positive("initial.density", *density)?;
                 positive("initial.pressure", *pressure)?;
+                for (key, v) in
+                    [("initial.energy", *energy), ("initial.density", *density), ("initial.pressure", *pressure)]
+                {
+                    bounded(key, v)?;
+                }
                 if let Some(c) = centre {
                     vector("initial.centre", c, d)?;
                     if (0..d).any(|k| c[k] < dom.min[k] || c[k] > dom.max[k]) {
@@ -735,6 +744,13 @@ impl GasScene {
                 positive("initial.density", *density)?;
                 positive("initial.speed", *speed)?;
                 positive("initial.pressure_ratio", *pressure_ratio)?;
+                for (key, v) in [
+                    ("initial.density", *density),
+                    ("initial.speed", *speed),
+                    ("initial.pressure_ratio", *pressure_ratio),
+                ] {
+                    bounded(key, v)?;
+                }
                 if all_periodic {
                     return fail("domain.periodic", "the noh implosion needs open boundaries".into());
                 }
@@ -763,6 +779,15 @@ impl GasScene {
                 super::finite("initial.outer_velocity", layer.outer_velocity)?;
                 super::finite("initial.inner_velocity", layer.inner_velocity)?;
                 super::finite("initial.seed", layer.seed)?;
+                for (key, v) in [
+                    ("initial.outer_density", layer.outer_density),
+                    ("initial.inner_density", layer.inner_density),
+                    ("initial.pressure", layer.pressure),
+                    ("initial.outer_velocity", layer.outer_velocity),
+                    ("initial.inner_velocity", layer.inner_velocity),
+                ] {
+                    bounded(key, v)?;
+                }
                 let width = layer.width;
                 if !(width > 0.0 && width <= 0.1) {
                     return fail("initial.width", format!("must be in (0, 0.1], got {}", num(width)));
@@ -771,6 +796,7 @@ impl GasScene {
             InitialGas::Evrard { mass, radius, energy } => {
                 self.validate_sphere(*mass, *radius)?;
                 positive("initial.energy", *energy)?;
+                bounded("initial.energy", *energy)?;
             }
             InitialGas::Polytrope { mass, radius, relaxation } => {
                 self.validate_sphere(*mass, *radius)?;
@@ -801,6 +827,8 @@ impl GasScene {
         }
         positive("initial.mass", mass)?;
         positive("initial.radius", radius)?;
+        bounded("initial.mass", mass)?;
+        bounded("initial.radius", radius)?;
         if (0..3).any(|k| self.domain.min[k] > -radius || self.domain.max[k] < radius) {
             return fail("domain", format!("the box must hold the sphere of radius {} about the origin", num(radius)));
         }
@@ -813,4 +841,16 @@ impl GasScene {
         }
         Ok(())
     }
+}
+
+/// The largest magnitude of an initial value: beyond it the energies and
+/// forces overflow (as the liquids' speeds, at most 1e150).
+const MAX_INITIAL: f64 = 1e150;
+
+/// Refuses a value whose magnitude is beyond [`MAX_INITIAL`].
+fn bounded(key: &str, v: f64) -> Result<(), (String, String)> {
+    if v.abs() > MAX_INITIAL {
+        return Err((key.to_string(), format!("{} is too large: at most {MAX_INITIAL:e} in magnitude", num(v))));
+    }
+    Ok(())
 }

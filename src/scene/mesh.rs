@@ -27,7 +27,8 @@ fn read_file(name: &str) -> Result<Vec<u8>, String> {
     if let Some((_, bytes)) = SHIPPED.iter().find(|s| s.0 == name) {
         return Ok(bytes.to_vec());
     }
-    std::fs::read(name).map_err(|e| format!("cannot read {name}: {e}"))
+    crate::io::input::read_bytes(Path::new(name), "the file", crate::io::input::DATA_LIMIT)
+        .map_err(|e| format!("cannot read {name}: {}", e.into_io()))
 }
 
 fn vector<const D: usize>(v: &[f64]) -> Vector<D> {
@@ -253,6 +254,15 @@ impl FloatingConfig {
         }
         Ok(fixed)
     }
+}
+
+/// A file name from the command line (`--set …file=NAME`): absolute from the
+/// working directory, unless it is absolute or a shipped mesh not found there.
+pub(super) fn from_working_directory(name: &str) -> String {
+    let path = Path::new(name);
+    let here = std::env::current_dir().map(|c| c.join(path)).unwrap_or_else(|_| path.to_path_buf());
+    let shipped = SHIPPED.iter().any(|s| s.0 == name) && !here.is_file();
+    if path.is_absolute() || shipped { name.to_string() } else { here.display().to_string() }
 }
 
 /// The scene text with every relative `file` of `[[fluid]]`, `[[wall]]`

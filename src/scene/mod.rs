@@ -292,10 +292,10 @@ pub fn load_text(name_or_path: &str) -> Result<(String, String), SceneError> {
         return Ok((text.to_string(), name.to_string()));
     }
     let path = std::path::Path::new(name_or_path);
-    if path.is_file() {
-        let text = std::fs::read_to_string(path).map_err(|e| SceneError::Parse {
+    if path.exists() {
+        let text = crate::io::input::read_text(path, "the scene file").map_err(|e| SceneError::Parse {
             source_name: name_or_path.to_string(),
-            message: format!("cannot read: {e}"),
+            message: format!("cannot read: {}", e.into_io()),
         })?;
         let directory = path.parent().unwrap_or(std::path::Path::new(""));
         return Ok((mesh::absolute_files(&text, directory), name_or_path.to_string()));
@@ -330,11 +330,16 @@ pub fn load_text_with(name_or_path: &str, overrides: &[String]) -> Result<(Strin
         if key.is_empty() || path.iter().any(|p| p.is_empty()) {
             return Err(invalid(key, "expected a dotted key such as `solver.method`".into()));
         }
-        let parsed = format!("v = {value}")
-            .parse::<toml::Table>()
-            .ok()
-            .and_then(|mut t| t.remove("v"))
-            .unwrap_or_else(|| toml::Value::String(value.to_string()));
+        let parsed = match format!("v = {value}").parse::<toml::Table>().ok().and_then(|mut t| t.remove("v")) {
+            Some(v) => v,
+            // A number TOML cannot hold is a number out of range, not a string.
+            None if value.parse::<f64>().is_ok_and(|v| v.is_infinite())
+                && !value.trim_start_matches(['+', '-']).starts_with(['i', 'I']) =>
+            {
+                return Err(invalid(key, format!("`{value}` is too large: numbers are at most ±1.8e308")));
+            }
+            None => toml::Value::String(value.to_string()),
+        };
         let (last, tables) = path.split_last().ok_or_else(|| invalid(key, "empty key".into()))?;
         let mut at = &mut table;
         for (depth, name) in tables.iter().enumerate() {
@@ -363,6 +368,11 @@ pub fn load_text_with(name_or_path: &str, overrides: &[String]) -> Result<(Strin
                 _ => return Err(invalid(key, format!("`{}` is a value, not a table", here()))),
             };
         }
+        // A file named on the command line is found from the working directory.
+        let parsed = match parsed {
+            toml::Value::String(name) if *last == "file" => toml::Value::String(mesh::from_working_directory(&name)),
+            other => other,
+        };
         at.insert(last.to_string(), parsed);
     }
     let text = toml::to_string(&table).map_err(|e| invalid("--set", e.to_string()))?;
@@ -375,7 +385,9 @@ fn deserialize<T: serde::de::DeserializeOwned>(text: &str, source_name: &str) ->
     let deserializer = toml::de::Deserializer::parse(text).map_err(|e| parse_error(toml_error(&e, text)))?;
     serde_path_to_error::deserialize(deserializer).map_err(|e| {
         let path = e.path().to_string();
-        let inner = excerpt(&one_line(&e.into_inner().to_string()), 200);
+        // The message alone: the error's place is the key path, never a line and
+        // column of a text the user may not have written (`--set` rewrites the scene).
+        let inner = excerpt(&one_line(e.into_inner().message()), 200);
         parse_error(if path == "." { inner } else { format!("`{path}`: {inner}") })
     })
 }

@@ -47,6 +47,9 @@ pub enum BuildError {
     /// The decomposition cannot be made.
     #[error(transparent)]
     Decomposition(#[from] crate::decomposition::DecompositionError),
+    /// A stop was requested while the scene was set up.
+    #[error(transparent)]
+    Interrupted(#[from] crate::interrupt::Interrupted),
     /// The scene needs more memory than the machine has.
     #[error(transparent)]
     TooLarge(#[from] TooLarge),
@@ -145,6 +148,7 @@ impl<const D: usize> Model<D> {
                     spacing: p.spacing,
                     sound_speed: 0.0,
                     kinematic_viscosity: viscosity.kinematic(rest_density),
+                    viscous_signal: 0.0,
                 }
             } else {
                 TimeStep {
@@ -155,6 +159,10 @@ impl<const D: usize> Model<D> {
                     spacing: p.spacing,
                     sound_speed: eos.reference_sound_speed(),
                     kinematic_viscosity: viscosity.kinematic(rest_density),
+                    viscous_signal: match viscosity {
+                        Viscosity::Artificial { alpha, .. } => 0.6 * alpha * eos.reference_sound_speed(),
+                        _ => 0.0,
+                    },
                 }
             },
             max_density_error: scene.output.max_density_error,
@@ -278,7 +286,7 @@ impl<const D: usize> Simulation<D> {
         let lattice = Lattice { origin: corner + Vector::splat(0.5 * dx), spacing: dx };
         let mut cleared = 0;
         for (b, block) in scene.fluid.iter().enumerate() {
-            let (points, left_out) = fluid_points(scene, block, meshes.fluid[b].as_ref(), &meshes, &lattice);
+            let (points, left_out) = fluid_points(scene, block, meshes.fluid[b].as_ref(), &meshes, &lattice)?;
             cleared += left_out;
             if points.is_empty() {
                 return Err(BuildError::Placement(format!(
@@ -343,6 +351,14 @@ impl<const D: usize> Simulation<D> {
         let mut wall_depth = vec![0.0; particles.len()];
         let mut bodies = Vec::new();
         for piece in wall_pieces(scene, &meshes, &lattice) {
+            if let Some(i) = piece.wall
+                && piece.position.is_empty()
+            {
+                return Err(BuildError::Placement(format!(
+                    "wall[{i}] places no particles: its volume holds no lattice point at spacing {} m; make it thicker or lower particles.spacing",
+                    crate::io::format_f64(dx)
+                )));
+            }
             let first_id = particles.len() as u64;
             if let Some(i) = piece.wall
                 && let Some(kind) = body_kind(scene, i, &meshes)?
@@ -469,7 +485,21 @@ fn body_kind<const D: usize>(
             Some(mesh) => MassProperties::of_mesh(mesh),
             None => MassProperties::of_box(vector(&w.min), vector(&w.max)),
         };
+        if !(props.volume.is_finite() && props.volume > 0.0) {
+            let what = if meshes.wall[i].is_some() { "mesh" } else { "box" };
+            return Err(BuildError::Placement(format!(
+                "wall[{i}] floats but its {what} has no volume ({}); give it a closed {what} of positive size (wall[{i}].{})",
+                props.volume,
+                if what == "mesh" { "mesh.scale" } else { "min, max" }
+            )));
+        }
         let density = floating.density.unwrap_or_else(|| floating.mass.unwrap_or(0.0) / props.volume);
+        if !(density.is_finite() && density > 0.0) {
+            return Err(BuildError::Placement(format!(
+                "{key}: its density {density} (its mass over its volume {}) is not a finite number > 0; give floating.density or floating.mass",
+                props.volume
+            )));
+        }
         let fixed = floating.fixed_axes(D).map_err(|why| BuildError::Motion { key, why })?;
         let inertia = props.inertia_per_density.map(|row| row.map(|x| x * density));
         let mut rigid = Rigid::at_rest(density * props.volume, inertia, props.centre, fixed);
@@ -531,13 +561,13 @@ fn fluid_points<const D: usize>(
     mesh: Option<&Mesh<D>>,
     meshes: &SceneMeshes<D>,
     lattice: &Lattice<D>,
-) -> (Vec<Vector<D>>, usize) {
+) -> Result<(Vec<Vector<D>>, usize), crate::interrupt::Interrupted> {
     let dx = lattice.spacing;
     let (lo, hi) = (vector::<D>(&block.min), vector::<D>(&block.max));
     let mut points = match mesh {
         None => fill_box(lo, hi, dx),
         Some(mesh) => {
-            let mut points = volume_points(mesh, lattice);
+            let mut points = volume_points(mesh, lattice)?;
             if block.has_box() {
                 points.retain(|x| (0..D).all(|k| lo[k] <= x[k] && x[k] <= hi[k]));
             }
@@ -558,7 +588,7 @@ fn fluid_points<const D: usize>(
         let layers = wall_layers(wall, lattice, wall_depth(scene), side);
         let close = near_any(&points, &layers.position, dx * (1.0 - 1e-9));
         let clear = clear_of(wall, &points, 0.5 * dx * (1.0 - 1e-9));
-        let inside = wall.contains_all(&points);
+        let inside = wall.contains_all(&points)?;
         let keep: Vec<bool> =
             (0..points.len()).map(|k| (clear[k] || !close[k]) && inside[k] == (side == Solid::Outside)).collect();
         let mut flags = keep.into_iter();
@@ -576,7 +606,7 @@ fn fluid_points<const D: usize>(
         points.retain(|_| !flags.next().unwrap_or(false));
     }
     let left_out = before - points.len();
-    (points, left_out)
+    Ok((points, left_out))
 }
 
 /// The particles of one wall: their places, normals and depths, and the

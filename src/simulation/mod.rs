@@ -91,9 +91,11 @@ pub enum SimulationError {
     },
     /// The time step fell so low that the run cannot reach its end.
     #[error(
-        "step {step}, t = {time:.6e} s: the time step collapsed to dt = {dt:.3e} s ({why}); particle {id} at x = {position:?} moves at {speed:.3e} m/s and accelerates at {acceleration:.3e} m/s², the largest: the run is unstable, or a velocity, force or integrator.max_dt of the scene is far off"
+        "step {step}, t = {time:.6e} s: the time step collapsed to dt = {dt:.3e} s ({why}); particle {id} at x = {position:?} moves at {speed:.3e} m/s and accelerates at {acceleration:.3e} m/s², the largest; {advice}"
     )]
     TimeStepCollapsed {
+        /// Which limit of the step, and so which key of the scene, is at fault.
+        advice: &'static str,
         /// The step.
         step: u64,
         /// The time.
@@ -110,6 +112,25 @@ pub enum SimulationError {
         speed: f64,
         /// The largest acceleration.
         acceleration: f64,
+    },
+    /// An incompressible solver's fluid moves faster than the scene's sound
+    /// speed: a runaway (WCSPH stops on its density error instead).
+    #[error(
+        "step {step}, t = {time:.6e} s: particle {id} at x = {position:?} moves at {speed:.3e} m/s, faster than the scene's sound speed c0 = {sound_speed:.3e} m/s (10 × equation_of_state.max_speed, the flow speed the scene expects); the run is unstable, or the gravity, a force or a velocity of the scene is far off"
+    )]
+    Runaway {
+        /// The step.
+        step: u64,
+        /// The time.
+        time: f64,
+        /// The particle's id.
+        id: u64,
+        /// Its position.
+        position: Vec<f64>,
+        /// The largest speed.
+        speed: f64,
+        /// The scene's reference sound speed.
+        sound_speed: f64,
     },
     /// A moving wall's motion takes it out of the domain.
     #[error(
@@ -424,6 +445,17 @@ impl<const D: usize> Simulation<D> {
     /// accelerations, cut to reach `end_time`; an error if it collapsed.
     fn next_dt(&self, end_time: f64, ranks: &dyn Ranks<D>) -> Result<f64, SimulationError> {
         let (max_speed, mut max_acceleration, culprit) = self.maxima(ranks);
+        let c0 = self.model.eos.reference_sound_speed();
+        if self.model.solver.is_incompressible() && max_speed > c0 {
+            return Err(SimulationError::Runaway {
+                step: self.step,
+                time: self.time,
+                id: self.particles.id.get(culprit).copied().unwrap_or(0),
+                position: self.particles.position.get(culprit).map(|x| x.0.to_vec()).unwrap_or_default(),
+                speed: max_speed,
+                sound_speed: c0,
+            });
+        }
         if self.model.solver.is_incompressible() {
             // The pressure is implicit and the viscous forces are bounded by the
             // viscous limit: the force limit is on the body force.
@@ -440,6 +472,7 @@ impl<const D: usize> Simulation<D> {
             let id = self.particles.id.get(culprit).copied().unwrap_or(0);
             let position = self.particles.position.get(culprit).map(|x| x.0.to_vec()).unwrap_or_default();
             return Err(SimulationError::TimeStepCollapsed {
+                advice: self.model.time_step.limiting(max_speed, max_acceleration),
                 step: self.step,
                 time: self.time,
                 dt,

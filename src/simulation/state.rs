@@ -177,6 +177,11 @@ fn floating_state<const D: usize>(rigid: &crate::bodies::Rigid<D>) -> Vec<f64> {
     v
 }
 
+/// Fields that checkpoints of earlier versions hold and this version no
+/// longer keeps (the wall particles' extrapolated velocity, recomputed
+/// every step): read past, not refused.
+const RETIRED_FIELDS: &[&str] = &["wall_velocity"];
+
 /// Refuses a checkpoint whose contents do not fit `fresh`, the scene's initial state.
 fn check_state<const D: usize>(state: &RunState, fresh: &Simulation<D>) -> Result<(), BuildError> {
     let bad = |message: String| Err(BuildError::Checkpoint(message));
@@ -189,6 +194,16 @@ fn check_state<const D: usize>(state: &RunState, fresh: &Simulation<D>) -> Resul
         return bad(format!("its end time is {}, expected a finite number > 0", state.end_time));
     }
     let n = state.id.len();
+    // Fields this run would not write are not of this scene: another solver's, another kind's.
+    // Fields earlier versions wrote and this one recomputes are read past.
+    let known = fresh.to_state("", 0, 1.0).fields;
+    if let Some((name, _)) = state
+        .fields
+        .iter()
+        .find(|(name, _)| !RETIRED_FIELDS.contains(&name.as_str()) && known.iter().all(|(k, _)| k != name))
+    {
+        return bad(format!("it has a field `{name}` that a run of this scene does not write"));
+    }
     let solver = if fresh.model.solver.is_incompressible() { &SOLVER_SCALARS[..] } else { &[] };
     for (names, components) in [(&VECTORS[..], D), (&SCALARS[..], 1), (solver, 1)] {
         for name in names {

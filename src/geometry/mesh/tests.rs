@@ -104,7 +104,7 @@ fn torus(big: f64, small: f64, n: u32, m: u32) -> Mesh<3> {
 /// The volume of the lattice points inside, each worth `dx^D`.
 fn lattice_volume<const D: usize>(mesh: &Mesh<D>, dx: f64) -> f64 {
     let lattice = Lattice { origin: Vector::splat(0.5 * dx), spacing: dx };
-    volume_points(mesh, &lattice).len() as f64 * dx.powi(D as i32)
+    volume_points(mesh, &lattice).unwrap().len() as f64 * dx.powi(D as i32)
 }
 
 #[test]
@@ -113,7 +113,7 @@ fn a_cube_is_closed_with_unit_volume_and_its_lattice_fills_it_exactly() {
     let mesh = Mesh::new("cube", v, f).unwrap();
     assert!((mesh.signed_volume() - 1.0).abs() < 1e-15);
     // A lattice offset by half a spacing puts 20³ points inside, none on a face.
-    assert_eq!(volume_points(&mesh, &Lattice { origin: Vector::splat(0.025), spacing: 0.05 }).len(), 8000);
+    assert_eq!(volume_points(&mesh, &Lattice { origin: Vector::splat(0.025), spacing: 0.05 }).unwrap().len(), 8000);
     assert_eq!(mesh.normal(0), v3(0.0, 0.0, -1.0));
 }
 
@@ -248,7 +248,7 @@ fn wall_layers_fill_a_shell_of_the_given_depth_with_normals_into_the_fluid() {
         assert!(cube.winding_number(p + n * (outside.depth[k] + 1e-6)) > 0.5, "{p:?} {n:?} into the tank");
     }
     // Fluid points clear of the walls by more than the outer layer's half spacing.
-    let fluid = volume_points(&cube, &lattice);
+    let fluid = volume_points(&cube, &lattice).unwrap();
     let clear = clear_of(&cube, &fluid, 0.6 * dx);
     assert_eq!(clear.iter().filter(|&&c| c).count(), 18usize.pow(3));
 }
@@ -347,9 +347,9 @@ fn the_filled_lattice_is_the_lattice_classified_point_by_point() {
         let lattice = Lattice { origin: Vector::new([0.013, -0.021, 0.007]), spacing: dx };
         let (lo, hi) = mesh.bounds();
         let all = lattice.points_in(lo, hi);
-        let inside = mesh.contains_all(&all);
+        let inside = mesh.contains_all(&all).unwrap();
         let expected: Vec<Vector<3>> = all.into_iter().zip(inside).filter_map(|(p, i)| i.then_some(p)).collect();
-        assert_eq!(volume_points(&mesh, &lattice), expected, "{}", mesh.source_name);
+        assert_eq!(volume_points(&mesh, &lattice).unwrap(), expected, "{}", mesh.source_name);
     }
 }
 
