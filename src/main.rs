@@ -8,6 +8,9 @@ use std::process::ExitCode;
 
 fn main() -> ExitCode {
     quiet_on_closed_stdout();
+    // First, so that a signal arriving while the command line is parsed is
+    // already a request to stop, not the default end of the process.
+    cli::install_signals();
     let args = match cli::Cli::try_parse() {
         Ok(args) => args,
         Err(e) => return cli::usage_error(e),

@@ -1,6 +1,6 @@
 //! `sph bench`: timings of the expensive passes, as medians over repeated runs.
 
-use super::{at_least_one, positive, progress};
+use super::{at_least_one, positive, progress, signals, whole_in};
 use anyhow::{Context, bail};
 use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
@@ -28,8 +28,14 @@ pub enum Bench {
     Gravity(GravityArgs),
 }
 
+/// The most repeats of `sph bench gravity`.
+const MAX_REPEATS: u64 = 1_000;
+/// The most timed steps of `sph bench step` and searches of the point benchmarks.
+const MAX_STEPS: u64 = 100_000;
+
 /// Flags of `sph bench gravity`.
 #[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct GravityArgs {
     /// Particles of a Plummer sphere (scale radius 1, mass 1, G = 1, seeded)
     #[arg(long, default_value_t = 100_000, value_parser = at_least_one)]
@@ -41,7 +47,7 @@ pub struct GravityArgs {
     #[arg(long, default_value_t = 0.01, value_parser = positive)]
     support: f64,
     /// Tree builds and walks timed (the median is reported)
-    #[arg(long, default_value_t = 3, value_parser = at_least_one)]
+    #[arg(long, default_value_t = 3, value_parser = whole_in(1, MAX_REPEATS))]
     repeats: u64,
     /// One JSON object: n, theta, tree_ms, direct_ms, err_median, err_p99, err_max, interactions_per_s, …
     #[arg(long)]
@@ -58,9 +64,19 @@ const DIRECT_SAMPLE: usize = 2_000;
 fn gravity(args: &GravityArgs) -> anyhow::Result<()> {
     use sph::gravity::{Softening, Tree, direct, relative_errors};
     if !(args.theta.is_finite() && (0.0..=2.0).contains(&args.theta)) {
-        bail!("--theta {}: expected an opening angle in [0, 2]", args.theta);
+        bail!("--theta {}: expected an opening angle in [0, 2]", sph::io::format_f64(args.theta));
     }
     sph::limits::check_memory("the gravity benchmark", 200 * args.n, format!("lower --n (now {})", args.n))?;
+    // About 20 µs a particle and a thread for a build and walk at 10⁶: an hour at this bound on 2 threads.
+    const MAX_WALKS: u64 = 300_000_000;
+    if args.n.saturating_mul(args.repeats) > MAX_WALKS {
+        bail!(
+            "--n {} with --repeats {} walks the tree {:.1e} times, more than the {MAX_WALKS:.0e} (about an hour) sph bench gravity runs: lower --repeats or --n",
+            args.n,
+            args.repeats,
+            args.n as f64 * args.repeats as f64
+        );
+    }
     let n = usize::try_from(args.n).context("--n does not fit this machine's addresses")?;
     let x = sph::setup::plummer_sphere(n, DEFAULT_SEED);
     let m = vec![1.0 / n as f64; n];
@@ -68,7 +84,8 @@ fn gravity(args: &GravityArgs) -> anyhow::Result<()> {
     let softening = Softening::new(sph::kernels::bspline::Cubic);
     let mut times = Vec::new();
     let mut field = None;
-    for _ in 0..args.repeats {
+    for done in 0..args.repeats {
+        signals::check(|| format!("after {done} of {} repeats", args.repeats))?;
         let start = Instant::now();
         let tree = Tree::new(&x, &m, &h);
         let result = tree.field(&softening, 1.0, args.theta);
@@ -87,6 +104,7 @@ fn gravity(args: &GravityArgs) -> anyhow::Result<()> {
         let stride = n / DIRECT_SAMPLE;
         ((0..DIRECT_SAMPLE).map(|k| k * stride).collect(), false)
     };
+    signals::check(|| "before the direct sum".into())?;
     let start = Instant::now();
     let (reference, _) = direct::field_at(&targets, &x, &m, &h, &softening, 1.0);
     let sampled_ms = start.elapsed().as_secs_f64() * 1e3;
@@ -163,7 +181,7 @@ pub struct StepArgs {
     #[arg(long, value_parser = positive, value_name = "DX")]
     spacing: Option<f64>,
     /// Steps timed (the median is reported)
-    #[arg(long, default_value_t = 100, value_parser = at_least_one)]
+    #[arg(long, default_value_t = 100, value_parser = whole_in(1, MAX_STEPS))]
     steps: u64,
     /// One JSON object instead of a table
     #[arg(long)]
@@ -184,7 +202,7 @@ pub struct PointArgs {
     #[arg(long, default_value_t = 50.0, value_parser = positive)]
     neighbours: f64,
     /// Repetitions timed after the first (the median is reported)
-    #[arg(long, default_value_t = 10, value_parser = at_least_one)]
+    #[arg(long, default_value_t = 10, value_parser = whole_in(1, MAX_STEPS))]
     steps: u64,
     /// Periodic box instead of an open one
     #[arg(long)]
@@ -196,6 +214,7 @@ pub struct PointArgs {
 
 /// Flags of `sph bench neighbours`.
 #[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct NeighbourArgs {
     #[command(flatten)]
     points: PointArgs,
@@ -206,6 +225,7 @@ pub struct NeighbourArgs {
 
 /// Flags of `sph bench density`.
 #[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct DensityArgs {
     #[command(flatten)]
     points: PointArgs,
@@ -275,6 +295,16 @@ impl<const D: usize> Points<D> {
             args.n.saturating_mul(each),
             format!("lower --n (now {}) or --neighbours", args.n),
         )?;
+        // At ~0.1–1 µs a point and search, 10¹⁰ point-searches is about an hour.
+        const MAX_POINT_SEARCHES: u64 = 10_000_000_000;
+        if args.n.saturating_mul(args.steps) > MAX_POINT_SEARCHES {
+            bail!(
+                "--n {} with --steps {} is {:.1e} point-searches, more than the {MAX_POINT_SEARCHES:.0e} (about an hour) a benchmark runs: lower --steps or --n",
+                args.n,
+                args.steps,
+                args.n as f64 * args.steps as f64
+            );
+        }
         let n = usize::try_from(args.n).context("--n is too large")?;
         let ball = match D {
             1 => 2.0,
@@ -363,7 +393,11 @@ fn neighbours<const D: usize>(args: &NeighbourArgs) -> anyhow::Result<()> {
         let bar = if p.json { indicatif::ProgressBar::hidden() } else { progress::bar(p.steps, "searches") };
         bar.set_message(method.name());
         let (mut times, mut structure, mut filling) = (Vec::new(), Vec::new(), Vec::new());
-        for _ in 0..p.steps {
+        for done in 0..p.steps {
+            if let Err(e) = signals::check(|| format!("{}: after {done} of {} searches", method.name(), p.steps)) {
+                bar.finish_and_clear();
+                return Err(e);
+            }
             points.jiggle(&mut rng);
             let start = Instant::now();
             search.update(&points.positions).expect("the points are valid");
@@ -436,7 +470,8 @@ fn density_pass<const D: usize>(args: &DensityArgs) -> anyhow::Result<()> {
     let mass = vec![1.0; n];
     let mut rho = vec![0.0; n];
     let mut times = Vec::new();
-    for _ in 0..=p.steps {
+    for done in 0..=p.steps {
+        signals::check(|| format!("after {done} of {} passes", p.steps + 1))?;
         times.push(time_ms(|| {
             kernel.visit(Summation {
                 h: points.radius,
@@ -496,7 +531,11 @@ fn step_in<const D: usize>(args: &StepArgs, scene: &sph::scene::Scene) -> anyhow
     sim.step(f64::INFINITY)?;
     let bar = if args.json { indicatif::ProgressBar::hidden() } else { progress::bar(args.steps, "steps") };
     let mut samples: Vec<[f64; 5]> = Vec::new();
-    for _ in 0..args.steps {
+    for done in 0..args.steps {
+        if let Err(e) = signals::check(|| format!("after {done} of {} steps", args.steps)) {
+            bar.finish_and_clear();
+            return Err(e);
+        }
         let before = sim.timings;
         let start = Instant::now();
         sim.step(f64::INFINITY)?;
@@ -567,7 +606,11 @@ fn gas_step_in<K: Kernel, const D: usize>(
     let moving = sim.particles.fixed.iter().filter(|&&f| !f).count();
     let bar = if args.json { indicatif::ProgressBar::hidden() } else { progress::bar(args.steps, "steps") };
     let mut samples = Vec::new();
-    for _ in 0..args.steps {
+    for done in 0..args.steps {
+        if let Err(e) = signals::check(|| format!("after {done} of {} steps", args.steps)) {
+            bar.finish_and_clear();
+            return Err(e);
+        }
         let start = Instant::now();
         sim.step(f64::INFINITY)?;
         samples.push(start.elapsed().as_secs_f64() * 1e3);
@@ -600,6 +643,15 @@ fn gas_step_in<K: Kernel, const D: usize>(
 }
 
 fn bench_run(args: &RunArgs) -> anyhow::Result<()> {
+    let (text, _) = sph::scene::load_text(&args.scene)?;
+    if sph::scene::is_gas_scene(&text) {
+        bail!(
+            "{} is a gas scene: `sph bench run` runs liquid scenes; time a gas with `sph bench step --scene {}`, or run it with `sph run {}` (summary.json has its timings)",
+            args.scene,
+            args.scene,
+            args.scene
+        );
+    }
     let (scene, _) = sph::scene::Scene::load_with(&args.scene, &args.set)?;
     if !args.json {
         for w in &scene.warnings {

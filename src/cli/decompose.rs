@@ -13,6 +13,7 @@ use sph::simulation::Simulation;
 
 /// Flags of `sph decompose`.
 #[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct Args {
     /// A built-in scene (see `sph scenes`) or a scene file (TOML)
     #[arg(long)]

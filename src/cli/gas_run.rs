@@ -13,7 +13,7 @@ use sph::comm::Communicator;
 use sph::exact::{RiemannProblem, SedovTaylor};
 use sph::gas::{GasDistributed, GasSimulation};
 use sph::io::checkpoint::RunState;
-use sph::io::run_folder::{Claim, RunFolder, Status, clean_path};
+use sph::io::run_folder::{Claim, RunFolder, Status, resolved_path};
 use sph::io::vtk::{self, Field};
 use sph::io::{csv as particle_csv, push_f64};
 use sph::kernels::{Kernel, KernelVisitor};
@@ -180,7 +180,7 @@ impl<'a> Output<'a> {
                     Field::Integer("id", &ids),
                     Field::Integer("fixed", &fixed),
                 ],
-            );
+            )?;
             write_vtu_frame(&mut self.folder, &mut self.frames, &stem, sim.time, bytes)?;
         }
         if out.csv || out.ply || out.hdf5 {
@@ -195,10 +195,10 @@ impl<'a> Output<'a> {
             let extra: [(&str, &[f64]); 2] =
                 [("internal_energy", &p.internal_energy), ("smoothing_length", &p.smoothing_length)];
             if out.csv {
-                self.folder.write(&format!("{stem}.csv"), particle_csv::to_string_with(&table, &extra))?;
+                self.folder.write(&format!("{stem}.csv"), particle_csv::to_string_with(&table, &extra)?)?;
             }
             if out.ply {
-                self.folder.write(&format!("{stem}.ply"), sph::io::ply::to_bytes_with(&table, &extra))?;
+                self.folder.write(&format!("{stem}.ply"), sph::io::ply::to_bytes_with(&table, &extra)?)?;
             }
             #[cfg(feature = "hdf5")]
             if out.hdf5 {
@@ -240,15 +240,16 @@ impl<'a> Output<'a> {
             }
             self.folder.write(MODE, csv)?;
         }
-        self.diagnostics_row(sim, dt);
+        self.diagnostics_row(sim, dt)?;
         self.folder.write(DIAGNOSTICS, &self.diagnostics)?;
         Ok(())
     }
 
-    fn diagnostics_row<K: Kernel, const D: usize>(&mut self, sim: &GasSimulation<K, D>, dt: f64) {
+    fn diagnostics_row<K: Kernel, const D: usize>(&mut self, sim: &GasSimulation<K, D>, dt: f64) -> anyhow::Result<()> {
         let (kinetic, thermal) = sim.energies();
         let potential = sim.potential_energy();
-        let s = &mut self.diagnostics;
+        let mut row = String::new();
+        let s = &mut row;
         for v in [sim.time, dt, kinetic, thermal, potential, kinetic + thermal + potential]
             .into_iter()
             .chain(sim.momentum().0)
@@ -262,6 +263,7 @@ impl<'a> Output<'a> {
             push_f64(s, lane_emden::central_density(sim));
         }
         s.push('\n');
+        super::run::append_finite_row(&mut self.diagnostics, &row)
     }
 
     /// Whether the diagnostics follow the central density (a polytrope).
@@ -410,7 +412,7 @@ fn open_output<'a, K: Kernel, const D: usize>(
     };
     let start = start.as_ref().unwrap_or(whole);
     let conserved = Conserved { energy: start.total_energy(), momentum: start.momentum() };
-    let folder = claim_run_folder(job.dir, job.label, job.claim)?;
+    let folder = claim_run_folder(job.dir, job.label, job.claim, job.text)?;
     let continuing = job.claim == Claim::Continue;
     let mut output = Output::new::<D>(folder, scene, restart_time.filter(|_| continuing));
     output.folder.write("scene.toml", job.text)?;
@@ -459,7 +461,7 @@ fn run_in<K: Kernel, const D: usize>(
     let (mut output, conserved) = together(comm, opened)?.unzip();
     let Job { text, label, dir, restart, .. } = job;
     let checkpoint = dir.join(CHECKPOINT);
-    let mut last_checkpoint = restart.filter(|&r| clean_path(r) == clean_path(&checkpoint)).and(restart_time);
+    let mut last_checkpoint = restart.filter(|&r| resolved_path(r) == resolved_path(&checkpoint)).and(restart_time);
     if let Some(whole) = &start {
         let fixed = whole.particles.fixed.iter().filter(|&&f| f).count();
         let ranks = if run.ranks() > 1 { format!(" on {} ranks", run.ranks()) } else { String::new() };
@@ -520,7 +522,11 @@ fn run_in<K: Kernel, const D: usize>(
             Err(e) => {
                 bar.finish_and_clear();
                 let kept = match last_checkpoint {
-                    Some(t) => format!("; the last good checkpoint is {} (t = {t})", checkpoint.display()),
+                    Some(t) => format!(
+                        "; the last good checkpoint is {} (t = {})",
+                        checkpoint.display(),
+                        super::run::significant(t)
+                    ),
                     None => String::new(),
                 };
                 return Err(stopped(comm, format!("the run stopped: {e}{kept}")));
@@ -544,7 +550,7 @@ fn run_in<K: Kernel, const D: usize>(
                 comm,
                 format!(
                     "interrupted at t = {}, step {}: checkpoint written to {}; continue with `sph run --restart {}`",
-                    run.gas.time,
+                    super::run::significant(run.gas.time),
                     run.gas.steps,
                     checkpoint.display(),
                     checkpoint.display()

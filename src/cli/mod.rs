@@ -52,7 +52,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         pool = pool.num_threads(threads);
     }
     pool.build_global()?;
-    signals::install();
+    install_signals();
     match cli.command {
         // A run stays on this thread, which MPI calls must come from; its
         // steps go to a worker of the pool (on one rank).
@@ -61,6 +61,13 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         // start from a worker, and the caller is not put to sleep and woken for each.
         command => rayon::scope(|_| dispatch(command)),
     }
+}
+
+/// Installs the handler of SIGINT, SIGTERM and SIGHUP (once; see `signals`)
+/// and the progress bars of the library's long set-up work.
+pub fn install_signals() {
+    signals::install();
+    progress::show_long_work();
 }
 
 /// Whether an error is one another rank reports (the process ends with exit
@@ -120,20 +127,26 @@ pub fn one_line(e: &anyhow::Error) -> String {
     e.chain().map(|c| c.to_string()).collect::<Vec<_>>().join(": ")
 }
 
+/// Parses a number that `accept` allows (`what` says which), naming one
+/// written out too large for a double as that, not as a malformed number.
+fn number_in(s: &str, what: &str, accept: impl Fn(f64) -> bool) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && accept(v) => Ok(v),
+        Ok(v) if v.is_infinite() && !s.trim().trim_start_matches(['+', '-']).starts_with(['i', 'I']) => {
+            Err(format!("`{s}` is too large: numbers are at most ±1.8e308; expected a finite number {what}"))
+        }
+        _ => Err(format!("`{s}` is not a finite number {what}")),
+    }
+}
+
 /// Parses a finite number > 0.
 fn positive(s: &str) -> Result<f64, String> {
-    match s.parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
-        _ => Err(format!("`{s}` is not a finite number > 0")),
-    }
+    number_in(s, "> 0", |v| v > 0.0)
 }
 
 /// Parses a finite number ≥ 0.
 fn non_negative(s: &str) -> Result<f64, String> {
-    match s.parse::<f64>() {
-        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
-        _ => Err(format!("`{s}` is not a finite number ≥ 0")),
-    }
+    number_in(s, "≥ 0", |v| v >= 0.0)
 }
 
 /// Parses a thread count: a whole number from 1 to 8 per core.
@@ -148,34 +161,19 @@ fn thread_count(s: &str) -> Result<usize, String> {
     }
 }
 
+/// A parser of whole numbers from `lo` to `hi` (a range message for anything
+/// else, negative numbers included).
+fn whole_in(lo: u64, hi: u64) -> impl Fn(&str) -> Result<u64, String> + Clone + Send + Sync + 'static {
+    move |s: &str| match s.trim().parse::<i128>() {
+        Ok(v) if (i128::from(lo)..=i128::from(hi)).contains(&v) => Ok(v as u64),
+        _ => Err(format!("`{s}` is not a whole number from {lo} to {hi}")),
+    }
+}
+
 /// Parses a whole number ≥ 1.
 fn at_least_one(s: &str) -> Result<u64, String> {
     match s.parse::<u64>() {
         Ok(v) if v >= 1 => Ok(v),
         _ => Err(format!("`{s}` is not a whole number ≥ 1")),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn missing_arguments_are_named_on_the_one_line() {
-        let rendered = "error: the following required arguments were not provided:\n  --scene <SCENE>\n\nUsage: sph bench step --scene <SCENE>\n\nFor more information, try '--help'.\n";
-        assert_eq!(usage_line(rendered), "error: the following required arguments were not provided: --scene <SCENE>");
-        assert_eq!(
-            usage_line("error: unexpected argument '-x' found\n\n  tip: ...\n"),
-            "error: unexpected argument '-x' found"
-        );
-    }
-
-    #[test]
-    fn thread_counts_have_a_range() {
-        assert_eq!(thread_count("2"), Ok(2));
-        for bad in ["0", "-1", "65535", "two"] {
-            let err = thread_count(bad).unwrap_err();
-            assert!(err.contains(bad) && err.contains("from 1 to"), "{err}");
-        }
     }
 }

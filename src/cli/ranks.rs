@@ -23,7 +23,7 @@ pub fn with_ranks(
     work: impl Fn(&dyn Communicator) -> anyhow::Result<()> + Sync,
 ) -> anyhow::Result<()> {
     #[cfg(feature = "mpi")]
-    if launched_by_mpi().is_some() {
+    if sph::comm::launched_by_mpi().is_some() {
         let comm = sph::comm::Mpi::init()
             .ok_or_else(|| anyhow::anyhow!("MPI does not initialise with funnelled threading (MPI_THREAD_FUNNELED)"))?;
         let size = comm.size();
@@ -37,32 +37,13 @@ pub fn with_ranks(
         return work(&comm);
     }
     #[cfg(not(feature = "mpi"))]
-    if let Some(refusal) = launched_by_mpi().and_then(copies_without_mpi) {
+    if let Some(refusal) = sph::comm::launched_by_mpi().and_then(sph::comm::copies_without_mpi) {
         anyhow::bail!(refusal);
     }
     match in_process {
         None | Some(1) => work(&Serial),
         Some(p) => Threads::run(p, |comm| work(comm)).into_iter().next().unwrap_or(Ok(())),
     }
-}
-
-/// Why a build without MPI that mpirun started as `size` copies refuses to
-/// run (each would run the whole scene), if it does: for more than one copy.
-#[cfg_attr(feature = "mpi", allow(dead_code))]
-fn copies_without_mpi(size: usize) -> Option<String> {
-    (size > 1).then(|| {
-        format!(
-            "this sph was built without MPI, and mpirun started {size} copies of it that would each run the whole scene: build it with `cargo build --release --features mpi`"
-        )
-    })
-}
-
-/// The size of the MPI job that started this process, from the launcher's
-/// environment (Open MPI, MPICH and Slurm's PMI), if any.
-fn launched_by_mpi() -> Option<usize> {
-    ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE", "MPI_LOCALNRANKS"]
-        .iter()
-        .find_map(|name| std::env::var(name).ok()?.parse().ok())
 }
 
 /// Every rank's `local` outcome, agreed (collective): `Ok` on every rank if
@@ -75,19 +56,5 @@ pub fn together<T>(comm: &dyn Communicator, local: anyhow::Result<T>) -> anyhow:
         Err(_) if comm.rank() != 0 => Err(Reported.into()),
         Err(failure) if failure.rank == 0 => local,
         Err(failure) => Err(anyhow::anyhow!("rank {} of {}: {}", failure.rank, comm.size(), failure.message)),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The refusal of copies started by mpirun without MPI, tested in every
-    /// build (the whole command is tested in `cli_ranks` without the feature).
-    #[test]
-    fn copies_started_by_mpirun_without_mpi_are_refused_with_the_way_out() {
-        let refusal = copies_without_mpi(4).unwrap();
-        assert!(refusal.contains("started 4 copies") && refusal.contains("--features mpi"), "{refusal}");
-        assert_eq!(copies_without_mpi(1), None, "one copy is a serial run");
     }
 }

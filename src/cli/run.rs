@@ -9,9 +9,9 @@ use super::{positive, progress, signals};
 use anyhow::{Context, bail};
 use sph::comm::Communicator;
 use sph::io::checkpoint::RunState;
-use sph::io::run_folder::{Claim, RunFolder, Status, clean_path, safe_folder_name};
+use sph::io::run_folder::{Claim, RunFolder, Status, clean_path, resolved_path, safe_folder_name};
 use sph::io::vtk::{self, Field};
-use sph::io::{csv as particle_csv, push_f64, text as particle_text};
+use sph::io::{csv as particle_csv, format_f64 as num, push_f64, text as particle_text};
 use sph::plot::{ColourPlot, colour_plot};
 use sph::scene::{BUILT_IN, FrameColour, GasScene, Scene, SceneError, is_gas_scene, load_text, load_text_with};
 use sph::simulation::{Diagnostics, Distributed, Simulation};
@@ -177,20 +177,26 @@ struct Plan {
 fn plan(args: &Args, state: &Option<RunState>, scene_end: f64, interval: f64, label: &str) -> anyhow::Result<Plan> {
     let end_time = match (args.end_time, state) {
         (Some(t), Some(s)) if t <= s.time => {
-            bail!("--end-time {t} is not after the checkpoint's time t = {} s; give a later end time", s.time)
+            bail!(
+                "--end-time {} is not after the checkpoint's time t = {} s; give a later end time",
+                num(t),
+                significant(s.time)
+            )
         }
         (Some(t), _) => t,
         (None, Some(s)) if s.end_time <= s.time * (1.0 + 1e-12) => bail!(
             "the checkpoint is at t = {} s, the end time {} s it was run to: the run is complete; give a later --end-time to continue it",
-            s.time,
-            s.end_time
+            significant(s.time),
+            significant(s.end_time)
         ),
         (None, Some(s)) => s.end_time,
         (None, None) => scene_end,
     };
     if end_time / interval > sph::scene::MAX_FRAMES {
         bail!(
-            "--end-time {end_time} with output.interval = {interval} s would write more than 10⁶ frames; give an earlier end time"
+            "--end-time {} with output.interval = {} s would write more than 10⁶ frames; give an earlier end time",
+            num(end_time),
+            num(interval)
         );
     }
     let checkpoint_dir = args.restart.as_deref().map(|c| clean_path(c.parent().unwrap_or(Path::new("."))));
@@ -199,10 +205,21 @@ fn plan(args: &Args, state: &Option<RunState>, scene_end: f64, interval: f64, la
         (None, Some(dir)) => dir.clone(),
         (None, None) => PathBuf::from("out").join(safe_folder_name(label, "run")),
     });
-    // Continue only the checkpoint's own folder; anything else is a new (or overwritten) one.
-    let claim = if checkpoint_dir.as_ref() == Some(&out) {
+    // Continue only the checkpoint's own folder, however it is spelled (folders
+    // compare as resolved paths); anything else is a new (or overwritten) one.
+    let here = resolved_path(&out);
+    let claim = if checkpoint_dir.as_deref().map(resolved_path).as_ref() == Some(&here) {
         Claim::Continue
     } else if args.overwrite {
+        if let Some(restart) = &args.restart
+            && resolved_path(restart).starts_with(&here)
+        {
+            bail!(
+                "the checkpoint {} lies inside --out {}, which --overwrite would replace; continue it in its own folder (leave --out out) or copy it elsewhere first",
+                restart.display(),
+                out.display()
+            );
+        }
         Claim::Overwrite
     } else {
         Claim::New
@@ -240,6 +257,19 @@ struct Output<'a, const D: usize> {
     energies: Vec<(f64, f64)>,
     /// The frames' view: the walls and the fluid at the start, with a margin.
     view: ((f64, f64), (f64, f64)),
+}
+
+/// Appends `row` to the CSV text `table` (whose first line is the header)
+/// unless a value of it is not finite: then the error names the column.
+pub(super) fn append_finite_row(table: &mut String, row: &str) -> anyhow::Result<()> {
+    let header = table.lines().next().unwrap_or("");
+    let bad =
+        row.trim_end().split(',').zip(header.split(',')).find(|(v, _)| v.parse::<f64>().is_ok_and(|x| !x.is_finite()));
+    if let Some((value, column)) = bad {
+        bail!("the run's {column} is {value}: the state is no longer finite, and sph writes finite values only");
+    }
+    table.push_str(row);
+    Ok(())
 }
 
 /// The diagnostics file of a run.
@@ -362,18 +392,18 @@ impl<'a, const D: usize> Output<'a, D> {
                     Field::Integer("id", &ids),
                     Field::Integer("wall", &walls),
                 ],
-            );
+            )?;
             write_vtu_frame(&mut self.folder, &mut self.frames, &stem, sim.time, bytes)?;
         }
         if out.csv {
-            self.folder.write(&format!("{stem}.csv"), particle_csv::to_string(p))?;
+            self.folder.write(&format!("{stem}.csv"), particle_csv::to_string(p)?)?;
         }
         if out.text {
-            self.folder.write(&format!("{stem}.txt"), particle_text::to_string(p))?;
+            self.folder.write(&format!("{stem}.txt"), particle_text::to_string(p)?)?;
         }
         if out.ply {
             let walls: Vec<f64> = sim.wall.iter().map(|&w| if w { 1.0 } else { 0.0 }).collect();
-            self.folder.write(&format!("{stem}.ply"), sph::io::ply::to_bytes_with(p, &[("wall", &walls)]))?;
+            self.folder.write(&format!("{stem}.ply"), sph::io::ply::to_bytes_with(p, &[("wall", &walls)])?)?;
         }
         #[cfg(feature = "hdf5")]
         if out.hdf5 {
@@ -396,7 +426,7 @@ impl<'a, const D: usize> Output<'a, D> {
         }
         let d = sim.diagnostics();
         self.energies.push((d.time, d.kinetic_energy));
-        self.diagnostics_row(&d);
+        self.diagnostics_row(&d)?;
         self.folder.write(DIAGNOSTICS, &self.diagnostics)?;
         if let Some(tracker) = self.front.as_mut() {
             let (t, _) = tracker.record(sim.time, fluid_xz(sim));
@@ -415,8 +445,9 @@ impl<'a, const D: usize> Output<'a, D> {
         Ok(())
     }
 
-    fn diagnostics_row(&mut self, d: &Diagnostics<D>) {
-        let s = &mut self.diagnostics;
+    fn diagnostics_row(&mut self, d: &Diagnostics<D>) -> anyhow::Result<()> {
+        let mut row = String::new();
+        let s = &mut row;
         for v in [d.time, d.dt, d.kinetic_energy, d.potential_energy]
             .into_iter()
             .chain(d.momentum.0)
@@ -430,6 +461,7 @@ impl<'a, const D: usize> Output<'a, D> {
         s.push(',');
         push_f64(s, d.fluid_mass);
         s.push_str(&format!(",{},{}\n", d.inflow, d.removed));
+        append_finite_row(&mut self.diagnostics, &row)
     }
 
     /// The fluid coloured by speed or pressure over the walls in grey: the
@@ -555,7 +587,7 @@ fn run_in<const D: usize>(
     };
     let mut output = together(comm, opened)?;
     // The last checkpoint this run can vouch for: the one it continues, then its own.
-    let mut last_checkpoint = restart.filter(|&r| clean_path(r) == clean_path(&checkpoint)).and(restart_time);
+    let mut last_checkpoint = restart.filter(|&r| resolved_path(r) == resolved_path(&checkpoint)).and(restart_time);
     if let Some(whole) = &start {
         let ranks = if run.ranks() > 1 { format!(" on {} ranks", run.ranks()) } else { String::new() };
         println!(
@@ -586,7 +618,7 @@ fn run_in<const D: usize>(
             println!("bodies, in bodies.csv: {}", names.join(", "));
         }
         if let Some(t) = restart_time {
-            println!("continuing from t = {t} s, step {}", whole.step);
+            println!("continuing from t = {} s, step {}", significant(t), whole.step);
         }
     }
     drop(start);
@@ -662,7 +694,9 @@ fn run_in<const D: usize>(
             Err(e) => {
                 bar.finish_and_clear();
                 let kept = match last_checkpoint {
-                    Some(t) => format!("; the last good checkpoint is {} (t = {t} s)", checkpoint.display()),
+                    Some(t) => {
+                        format!("; the last good checkpoint is {} (t = {} s)", checkpoint.display(), significant(t))
+                    }
                     None => String::new(),
                 };
                 return Err(stopped(comm, format!("the run stopped: {e}{kept}")));
@@ -703,7 +737,7 @@ fn run_in<const D: usize>(
                 comm,
                 format!(
                     "interrupted at t = {} s, step {}: checkpoint written to {}; continue with `sph run --restart {}`",
-                    run.sim.time,
+                    significant(run.sim.time),
                     run.sim.step,
                     checkpoint.display(),
                     checkpoint.display()
@@ -750,7 +784,7 @@ fn open_output<'a, const D: usize>(
     restart_time: Option<f64>,
 ) -> anyhow::Result<Output<'a, D>> {
     let start_state = if restart_time.is_some() { Some(Simulation::<D>::from_scene(scene)?) } else { None };
-    let folder = claim_run_folder(dir, label, claim)?;
+    let folder = claim_run_folder(dir, label, claim, text)?;
     let continuing = claim == Claim::Continue;
     let mut output =
         Output::new(folder, scene, start_state.as_ref().unwrap_or(whole), restart_time.filter(|_| continuing));
@@ -758,11 +792,16 @@ fn open_output<'a, const D: usize>(
     Ok(output)
 }
 
-/// Claims the run directory `dir` of a run labelled `label` (a directory
-/// holding a checkpoint is refused with the restart command as the way on),
-/// and empties it of an earlier run's files when overwriting.
-pub(super) fn claim_run_folder(dir: &Path, label: &str, claim: Claim) -> anyhow::Result<RunFolder> {
+/// Claims the run directory `dir` of a run labelled `label` whose scene is
+/// `text` (a directory holding a checkpoint is refused with the restart
+/// command as the way on), and empties it of an earlier run's files when
+/// overwriting. A run continued in its folder must be that folder's run: the
+/// same scene (its `scene.toml`), checked before anything there changes.
+pub(super) fn claim_run_folder(dir: &Path, label: &str, claim: Claim, text: &str) -> anyhow::Result<RunFolder> {
     let checkpoint = dir.join(CHECKPOINT);
+    if claim == Claim::Continue {
+        same_run(dir, label, text)?;
+    }
     let hint = format!("sph run --restart {}", checkpoint.display());
     let mut folder = RunFolder::claim(dir, "run", Some(label), claim, checkpoint.exists().then_some(hint))
         .with_context(|| format!("run directory {}", dir.display()))?;
@@ -770,6 +809,38 @@ pub(super) fn claim_run_folder(dir: &Path, label: &str, claim: Claim) -> anyhow:
         folder.discard_previous()?;
     }
     Ok(folder)
+}
+
+/// Refuses to continue, in the run folder `dir`, a checkpoint that is not of
+/// its run: another scene (`label`, `text`) or another kind (a gas checkpoint
+/// copied into a liquid run's folder, or the reverse).
+fn same_run(dir: &Path, label: &str, text: &str) -> anyhow::Result<()> {
+    let Some(manifest) = sph::io::run_folder::read_manifest(dir)? else { return Ok(()) };
+    let refuse = |what: String| {
+        anyhow::anyhow!(
+            "run directory {}: the checkpoint is of {what}; sph continues a checkpoint only in its own run's folder: give another --out",
+            dir.display()
+        )
+    };
+    if manifest.command == "run" && manifest.scene.as_deref().is_some_and(|s| s != label) {
+        return Err(refuse(format!(
+            "scene `{label}`, the folder holds a run of `{}`",
+            manifest.scene.unwrap_or_default()
+        )));
+    }
+    if manifest.files.contains("scene.toml")
+        && let Ok(kept) = sph::io::input::read_text(&dir.join("scene.toml"), "the run's scene.toml")
+        && kept != text
+    {
+        let kind = |t: &str| if is_gas_scene(t) { "gas" } else { "liquid" };
+        let what = if kind(&kept) != kind(text) {
+            format!("a {} scene, the folder holds a {} run", kind(text), kind(&kept))
+        } else {
+            format!("another scene than the folder's scene.toml (`{label}` with other settings)")
+        };
+        return Err(refuse(what));
+    }
+    Ok(())
 }
 
 /// How a run went, for its summary.
@@ -1019,7 +1090,7 @@ fn analyses<const D: usize>(scene: &Scene, sim: &Simulation<D>, energies: &[(f64
 }
 
 /// A number with four significant digits, in plain or scientific notation.
-fn significant(x: f64) -> String {
+pub(super) fn significant(x: f64) -> String {
     if x != 0.0 && !(1e-3..1e5).contains(&x.abs()) {
         format!("{x:.3e}")
     } else {

@@ -20,6 +20,7 @@ pub enum Format {
 
 /// Arguments of `sph surface`.
 #[derive(Debug, clap::Args)]
+#[command(allow_negative_numbers = true)]
 pub struct Args {
     /// A run directory of a 3D liquid scene (`sph run --out`), with VTU frames.
     run_dir: PathBuf,
@@ -45,9 +46,12 @@ pub struct Args {
     #[arg(long, default_value_t = 0.6)]
     threshold: f64,
     /// Iterations of weighted Laplacian smoothing of the mesh (0: none).
-    #[arg(long, default_value_t = 25)]
-    smoothing_iterations: usize,
+    #[arg(long, default_value_t = 25, value_parser = super::whole_in(0, MAX_SMOOTHING_ITERATIONS))]
+    smoothing_iterations: u64,
 }
+
+/// The most smoothing iterations of a mesh.
+const MAX_SMOOTHING_ITERATIONS: u64 = 10_000;
 
 /// A frame of the run: its number, time and VTU file.
 struct Frame {
@@ -60,7 +64,7 @@ struct Frame {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let dir = &args.run_dir;
     let scene_file = dir.join("scene.toml");
-    let text = std::fs::read_to_string(&scene_file)
+    let text = sph::io::input::read_text(&scene_file, "the run's scene")
         .with_context(|| format!("{}: not a run directory of `sph run` (no scene.toml)", dir.display()))?;
     if sph::scene::is_gas_scene(&text) {
         bail!("{}: a gas run; surface meshes are of liquids' free surfaces", dir.display());
@@ -73,7 +77,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         smoothing_length: args.smoothing_length,
         cube_size: args.cube_size,
         iso_threshold: args.threshold,
-        smoothing_iterations: args.smoothing_iterations,
+        smoothing_iterations: args.smoothing_iterations as usize,
     };
     settings.validate()?;
     let all = frames(dir)?;
@@ -104,13 +108,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let mesh = reconstruct(&fluid, scene.particles.spacing, &settings)
             .with_context(|| format!("frame {}", frame.file.display()))?;
         let stem = format!("frame_{:05}", frame.index);
+        mesh.finite().with_context(|| format!("the surface of {}", frame.file.display()))?;
         let bytes = match args.format {
             Format::Obj => mesh.to_obj().into_bytes(),
             Format::Vtk => mesh.to_vtk(),
             Format::Ply => mesh.to_ply(),
         };
         folder.write(&format!("{stem}.{extension}"), bytes)?;
-        folder.write(&format!("{stem}.vtp"), mesh.to_vtp())?;
+        folder.write(&format!("{stem}.vtp"), mesh.to_vtp()?)?;
         series.push((frame.time, format!("{stem}.vtp")));
         folder.write("surface.pvd", sph::io::vtk::collection(&series))?;
         table.push_str(&format!(
@@ -138,7 +143,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 /// The VTU frames of a run directory, by number, with their times from `frames.pvd`.
 fn frames(dir: &Path) -> anyhow::Result<Vec<Frame>> {
     let pvd = dir.join("frames.pvd");
-    let text = std::fs::read_to_string(&pvd).with_context(|| {
+    let text = sph::io::input::read_text(&pvd, "the frame series").with_context(|| {
         format!(
             "{}: no VTU frames (sph surface reads them, with their wall flag; run with output.vtk = true)",
             dir.display()
@@ -152,6 +157,17 @@ fn frames(dir: &Path) -> anyhow::Result<Vec<Frame>> {
         let (Ok(time), Some(index)) = (time.parse::<f64>(), index) else {
             bail!("{}: a data set `{}` that is not a frame of sph run", pvd.display(), line.trim());
         };
+        // Frames are files of the run: `frames/frame_NNNNN.vtu`, nothing outside it.
+        let inside = std::path::Path::new(file).components().all(|c| matches!(c, std::path::Component::Normal(_)));
+        if !inside {
+            bail!(
+                "{}: the data set `{file}` lies outside the run directory; sph reads only the run's own frames",
+                pvd.display()
+            );
+        }
+        if frames.iter().any(|f: &Frame| f.index == index) {
+            bail!("{}: frame {index} is listed twice", pvd.display());
+        }
         frames.push(Frame { index, time, file: dir.join(file) });
     }
     if frames.is_empty() {
@@ -180,6 +196,9 @@ fn select<'a>(all: &'a [Frame], spec: &str) -> anyhow::Result<Vec<&'a Frame>> {
         }
         s => s.split(',').map(number).collect::<anyhow::Result<_>>()?,
     };
+    if let Some((_, twice)) = wanted.iter().enumerate().find(|(k, f)| wanted[..*k].contains(f)) {
+        bail!("--frames `{spec}`: frame {twice} is named twice; name each frame once");
+    }
     wanted
         .iter()
         .map(|k| {
