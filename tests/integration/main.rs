@@ -18,5 +18,6 @@ mod fuzz_readers;
 mod geometry_bodies;
 mod incompressible;
 mod open_boundaries;
+mod reliability;
 mod safety;
 mod wcsph_validation;

@@ -10,12 +10,12 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-fn binary() -> PathBuf {
+pub(crate) fn binary() -> PathBuf {
     std::env::var_os("SPH_TEST_BINARY").map(PathBuf::from).unwrap_or_else(|| PathBuf::from(env!("CARGO_BIN_EXE_sph")))
 }
 
 /// Runs `sph args` in `dir`, killing it after `seconds`.
-fn sph_in(dir: &Path, args: &[&str], seconds: u64) -> Output {
+pub(crate) fn sph_in(dir: &Path, args: &[&str], seconds: u64) -> Output {
     let mut child = Command::new(binary())
         .args(args)
         .current_dir(dir)
@@ -37,17 +37,17 @@ fn sph_in(dir: &Path, args: &[&str], seconds: u64) -> Output {
     }
 }
 
-fn text(bytes: &[u8]) -> String {
+pub(crate) fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
 }
 
-/// Asserts exit code 2 with one line on stderr mentioning every `expect`,
-/// and no panic; returns the line.
-fn refused(out: &Output, expect: &[&str]) -> String {
+/// Asserts exit code 2 with one line on stderr (besides warnings) mentioning
+/// every `expect`, and no panic; returns the line.
+pub(crate) fn refused(out: &Output, expect: &[&str]) -> String {
     let stderr = text(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "exit code {:?}, stderr {stderr}", out.status.code());
     assert!(!stderr.contains("panicked"), "a panic: {stderr}");
-    let lines: Vec<&str> = stderr.lines().filter(|l| !l.trim().is_empty()).collect();
+    let lines: Vec<&str> = stderr.lines().filter(|l| !l.trim().is_empty() && !l.starts_with("warning: ")).collect();
     assert_eq!(lines.len(), 1, "expected one line, got {stderr:?}");
     for e in expect {
         assert!(lines[0].contains(e), "`{}` does not mention `{e}`", lines[0]);
@@ -56,7 +56,7 @@ fn refused(out: &Output, expect: &[&str]) -> String {
 }
 
 /// Every file under `dir` (relative path, contents).
-fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
+pub(crate) fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
     let mut out = Vec::new();
     let mut stack = vec![dir.to_path_buf()];
     while let Some(d) = stack.pop() {
@@ -74,7 +74,7 @@ fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
 }
 
 /// A small 2D dam break that runs in a fraction of a second.
-const SMALL: &str = r#"
+pub(crate) const SMALL: &str = r#"
 name = "small"
 dimension = 2
 end_time = 0.02
@@ -103,14 +103,14 @@ checkpoint_every = 25
 png = "none"
 "#;
 
-fn scene_file(dir: &Path, name: &str, content: &str) -> String {
+pub(crate) fn scene_file(dir: &Path, name: &str, content: &str) -> String {
     let path = dir.join(name);
     std::fs::write(&path, content).unwrap();
     path.to_str().unwrap().to_string()
 }
 
 /// A folder of the user's with a file and a subfolder.
-fn users_folder(dir: &Path) -> PathBuf {
+pub(crate) fn users_folder(dir: &Path) -> PathBuf {
     let d = dir.join("mine");
     std::fs::create_dir_all(d.join("sub")).unwrap();
     std::fs::write(d.join("thesis.tex"), "years of work").unwrap();
@@ -381,7 +381,8 @@ fn restarts_keep_their_end_time_and_check_their_checkpoint() {
         let mut bad = sph::io::checkpoint::RunState::read(&checkpoint).unwrap();
         edit(&mut bad);
         let path = base.join("bad.bin");
-        bad.write(&path).unwrap();
+        // Written as bytes: `write` itself refuses non-finite values.
+        std::fs::write(&path, bad.to_bytes()).unwrap();
         refused(
             &sph_in(base, &["run", "--restart", path.to_str().unwrap(), "--end-time", "1", "--out", "b"], 60),
             &[expect],
