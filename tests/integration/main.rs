@@ -6,6 +6,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod behaviour_hashes;
 mod cli_decompose;
 mod cli_errors;
 mod cli_gas;
