@@ -11,7 +11,17 @@
 //! `dt ≤ C_f √(dx/a_max)`, viscous `dt ≤ C_v dx²/ν`, and for an artificial
 //! viscosity `dt ≤ C_cfl dx/(0.6 α c₀)`.
 
-use crate::scene::IntegratorKind;
+use serde::{Deserialize, Serialize};
+
+/// The time integrators (a scene's `integrator.type`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum IntegratorKind {
+    /// Kick–drift–kick leapfrog.
+    Leapfrog,
+    /// Symplectic Euler: kick, then drift with the new velocity.
+    SymplecticEuler,
+}
 
 /// The factors and inputs of the adaptive time step.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -92,6 +92,9 @@ pub fn max_threads() -> usize {
 /// or stops the run (a step that collapsed).
 pub const MAX_STEPS: f64 = 1e9;
 
+/// The most frames a run may write.
+pub const MAX_FRAMES: f64 = 1e6;
+
 #[cfg(test)]
 mod tests {
     use super::*;

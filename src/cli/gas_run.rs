@@ -4,13 +4,14 @@
 
 use super::progress;
 use super::ranks::together;
-use super::run::{
+use super::run_output::{
     CHECKPOINT, DIAGNOSTICS, Job, REBALANCE_ABOVE, claim_run_folder, keep_written, stop_requested, stopped,
     write_vtu_frame,
 };
 use anyhow::{Context, bail};
 use sph::comm::Communicator;
 use sph::exact::{RiemannProblem, SedovTaylor};
+use sph::gas::problems::{evrard1988, gresho_chan1990, kelvin_helmholtz, lane_emden, noh, sedov_taylor, shock_tube};
 use sph::gas::{GasDistributed, GasSimulation};
 use sph::io::checkpoint::RunState;
 use sph::io::run_folder::{Claim, RunFolder, Status, resolved_path};
@@ -21,7 +22,6 @@ use sph::math::Vector;
 use sph::particles::Particles;
 use sph::plot::{ColourPlot, LineChart, Series, SeriesStyle, colour_plot, line_charts};
 use sph::scene::gas::{GasColour, GasScene, InitialGas};
-use sph::studies::{evrard1988, gresho_chan1990, kelvin_helmholtz, lane_emden, noh, sedov_taylor, shock_tube};
 use std::path::Path;
 use std::time::Instant;
 
@@ -218,7 +218,7 @@ impl<'a> Output<'a> {
                     fluid: &fluid,
                     walls: &walls,
                 };
-                super::run::write_hdf5_frame(&mut self.folder, &stem, &frame)?;
+                super::run_output::write_hdf5_frame(&mut self.folder, &stem, &frame)?;
             }
         }
         if out.png != GasColour::None {
@@ -263,7 +263,7 @@ impl<'a> Output<'a> {
             push_f64(s, lane_emden::central_density(sim));
         }
         s.push('\n');
-        super::run::append_finite_row(&mut self.diagnostics, &row)
+        super::run_output::append_finite_row(&mut self.diagnostics, &row)
     }
 
     /// Whether the diagnostics follow the central density (a polytrope).
@@ -525,7 +525,7 @@ fn run_in<K: Kernel, const D: usize>(
                     Some(t) => format!(
                         "; the last good checkpoint is {} (t = {})",
                         checkpoint.display(),
-                        super::run::significant(t)
+                        super::run_output::significant(t)
                     ),
                     None => String::new(),
                 };
@@ -550,7 +550,7 @@ fn run_in<K: Kernel, const D: usize>(
                 comm,
                 format!(
                     "interrupted at t = {}, step {}: checkpoint written to {}; continue with `sph run --restart {}`",
-                    super::run::significant(run.gas.time),
+                    super::run_output::significant(run.gas.time),
                     run.gas.steps,
                     checkpoint.display(),
                     checkpoint.display()

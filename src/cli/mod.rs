@@ -10,6 +10,7 @@ mod probe_log;
 mod progress;
 mod ranks;
 mod run;
+mod run_output;
 mod signals;
 mod surface;
 mod time_series;

@@ -4,9 +4,13 @@
 use super::body_log::BodyLog;
 use super::figures::{RunFigures, time_split};
 use super::probe_log::ProbeLog;
-use super::ranks::{self, Reported, together};
-use super::{positive, progress, signals};
-use anyhow::{Context, bail};
+use super::ranks::{self, together};
+use super::run_output::{
+    CHECKPOINT, DIAGNOSTICS, Job, REBALANCE_ABOVE, append_finite_row, claim_run_folder, keep_written, significant,
+    stop_requested, stopped, write_vtu_frame,
+};
+use super::{positive, progress};
+use anyhow::bail;
 use sph::comm::Communicator;
 use sph::io::checkpoint::RunState;
 use sph::io::run_folder::{Claim, RunFolder, Status, clean_path, resolved_path, safe_folder_name};
@@ -227,23 +231,6 @@ fn plan(args: &Args, state: &Option<RunState>, scene_end: f64, interval: f64, la
     Ok(Plan { end_time, out, claim })
 }
 
-/// What to run and where.
-#[derive(Clone, Copy)]
-pub(super) struct Job<'a> {
-    /// The scene's text (for the checkpoints and `scene.toml`).
-    pub text: &'a str,
-    /// The run's name.
-    pub label: &'a str,
-    /// The run directory.
-    pub dir: &'a Path,
-    /// The time to reach.
-    pub end_time: f64,
-    /// How the directory is claimed.
-    pub claim: Claim,
-    /// The checkpoint continued, if any.
-    pub restart: Option<&'a Path>,
-}
-
 /// What a run writes, frame by frame, into its folder.
 struct Output<'a, const D: usize> {
     folder: RunFolder,
@@ -259,75 +246,6 @@ struct Output<'a, const D: usize> {
     view: ((f64, f64), (f64, f64)),
 }
 
-/// Appends `row` to the CSV text `table` (whose first line is the header)
-/// unless a value of it is not finite: then the error names the column.
-pub(super) fn append_finite_row(table: &mut String, row: &str) -> anyhow::Result<()> {
-    let header = table.lines().next().unwrap_or("");
-    let bad =
-        row.trim_end().split(',').zip(header.split(',')).find(|(v, _)| v.parse::<f64>().is_ok_and(|x| !x.is_finite()));
-    if let Some((value, column)) = bad {
-        bail!("the run's {column} is {value}: the state is no longer finite, and sph writes finite values only");
-    }
-    table.push_str(row);
-    Ok(())
-}
-
-/// The diagnostics file of a run.
-pub(super) const DIAGNOSTICS: &str = "diagnostics.csv";
-/// The ParaView series of a run's frames.
-pub(super) const SERIES: &str = "frames.pvd";
-/// The checkpoint of a run.
-pub(super) const CHECKPOINT: &str = "checkpoint.bin";
-
-/// Writes the VTU frame `stem.vtu` of time `t` and the series that lists it.
-pub(super) fn write_vtu_frame(
-    folder: &mut RunFolder,
-    frames: &mut Vec<(f64, String)>,
-    stem: &str,
-    t: f64,
-    bytes: Vec<u8>,
-) -> anyhow::Result<()> {
-    let file = format!("{stem}.vtu");
-    folder.write(&file, bytes)?;
-    frames.push((t, file));
-    folder.write(SERIES, vtk::collection(frames))?;
-    Ok(())
-}
-
-/// What an interrupted run in `dir` wrote up to the checkpoint's time `t0`:
-/// its diagnostics rows (appended to `diagnostics`) and its frames.
-/// Writes `frame` as `{stem}.hdf5` into the run folder, atomically.
-#[cfg(feature = "hdf5")]
-pub(super) fn write_hdf5_frame<const D: usize>(
-    folder: &mut RunFolder,
-    stem: &str,
-    frame: &sph::io::hdf5::Frame<D>,
-) -> anyhow::Result<()> {
-    let path = folder.record(&[&format!("{stem}.hdf5")])?;
-    sph::io::hdf5::write(&path, frame).with_context(|| "cannot write the HDF5 frame")
-}
-
-pub(super) fn keep_written(dir: &Path, t0: f64, diagnostics: &mut String, frames: &mut Vec<(f64, String)>) {
-    let keep = |t: f64| t <= t0 * (1.0 + 1e-12);
-    if let Ok(old) = std::fs::read_to_string(dir.join(DIAGNOSTICS)) {
-        for line in old.lines().skip(1) {
-            if line.split(',').next().and_then(|t| t.parse::<f64>().ok()).is_some_and(keep) {
-                diagnostics.push_str(line);
-                diagnostics.push('\n');
-            }
-        }
-    }
-    if let Ok(old) = std::fs::read_to_string(dir.join(SERIES)) {
-        for line in old.lines().filter(|l| l.contains("<DataSet")) {
-            let attr = |k: &str| line.split(&format!("{k}=\"")).nth(1).and_then(|s| s.split('"').next());
-            if let (Some(t), Some(f)) = (attr("timestep").and_then(|t| t.parse::<f64>().ok()), attr("file"))
-                && keep(t)
-            {
-                frames.push((t, f.to_string()));
-            }
-        }
-    }
-}
 const FRONT: &str = "front.csv";
 
 impl<'a, const D: usize> Output<'a, D> {
@@ -418,7 +336,7 @@ impl<'a, const D: usize> Output<'a, D> {
                 fluid: &fluid,
                 walls: &walls,
             };
-            write_hdf5_frame(&mut self.folder, &stem, &frame)?;
+            super::run_output::write_hdf5_frame(&mut self.folder, &stem, &frame)?;
         }
         if out.png != FrameColour::None {
             let path = self.folder.record(&[&format!("{stem}.png")])?;
@@ -540,23 +458,6 @@ fn fluid_depth_span<const D: usize>(sim: &Simulation<D>) -> (f64, f64) {
 fn fluid_xz<const D: usize>(sim: &Simulation<D>) -> impl Iterator<Item = (f64, f64)> + '_ {
     let p = &sim.particles;
     (0..p.len()).filter(|&i| !sim.wall[i]).map(|i| (p.position[i][0], p.position[i][D - 1]))
-}
-
-/// The imbalance of the ranks' costs past which they are rebalanced (SWIFT's 5%).
-pub(super) const REBALANCE_ABOVE: f64 = 1.05;
-
-/// A failed step: the first rank says why; the others end without a word.
-pub(super) fn stopped(comm: &dyn Communicator, why: String) -> anyhow::Error {
-    if comm.rank() == 0 { anyhow::anyhow!(why) } else { Reported.into() }
-}
-
-/// Whether a signal asked any rank to stop (collective).
-pub(super) fn stop_requested(comm: &dyn Communicator) -> bool {
-    let mut flag = [if signals::stop_requested() { 1.0 } else { 0.0 }];
-    if comm.size() > 1 {
-        comm.all_reduce_max_f64(&mut flag);
-    }
-    flag[0] > 0.0
 }
 
 /// `sph run` of a liquid scene on one rank: every rank steps its part, the
@@ -790,57 +691,6 @@ fn open_output<'a, const D: usize>(
         Output::new(folder, scene, start_state.as_ref().unwrap_or(whole), restart_time.filter(|_| continuing));
     output.folder.write("scene.toml", text)?;
     Ok(output)
-}
-
-/// Claims the run directory `dir` of a run labelled `label` whose scene is
-/// `text` (a directory holding a checkpoint is refused with the restart
-/// command as the way on), and empties it of an earlier run's files when
-/// overwriting. A run continued in its folder must be that folder's run: the
-/// same scene (its `scene.toml`), checked before anything there changes.
-pub(super) fn claim_run_folder(dir: &Path, label: &str, claim: Claim, text: &str) -> anyhow::Result<RunFolder> {
-    let checkpoint = dir.join(CHECKPOINT);
-    if claim == Claim::Continue {
-        same_run(dir, label, text)?;
-    }
-    let hint = format!("sph run --restart {}", checkpoint.display());
-    let mut folder = RunFolder::claim(dir, "run", Some(label), claim, checkpoint.exists().then_some(hint))
-        .with_context(|| format!("run directory {}", dir.display()))?;
-    if claim == Claim::Overwrite {
-        folder.discard_previous()?;
-    }
-    Ok(folder)
-}
-
-/// Refuses to continue, in the run folder `dir`, a checkpoint that is not of
-/// its run: another scene (`label`, `text`) or another kind (a gas checkpoint
-/// copied into a liquid run's folder, or the reverse).
-fn same_run(dir: &Path, label: &str, text: &str) -> anyhow::Result<()> {
-    let Some(manifest) = sph::io::run_folder::read_manifest(dir)? else { return Ok(()) };
-    let refuse = |what: String| {
-        anyhow::anyhow!(
-            "run directory {}: the checkpoint is of {what}; sph continues a checkpoint only in its own run's folder: give another --out",
-            dir.display()
-        )
-    };
-    if manifest.command == "run" && manifest.scene.as_deref().is_some_and(|s| s != label) {
-        return Err(refuse(format!(
-            "scene `{label}`, the folder holds a run of `{}`",
-            manifest.scene.unwrap_or_default()
-        )));
-    }
-    if manifest.files.contains("scene.toml")
-        && let Ok(kept) = sph::io::input::read_text(&dir.join("scene.toml"), "the run's scene.toml")
-        && kept != text
-    {
-        let kind = |t: &str| if is_gas_scene(t) { "gas" } else { "liquid" };
-        let what = if kind(&kept) != kind(text) {
-            format!("a {} scene, the folder holds a {} run", kind(text), kind(&kept))
-        } else {
-            format!("another scene than the folder's scene.toml (`{label}` with other settings)")
-        };
-        return Err(refuse(what));
-    }
-    Ok(())
 }
 
 /// How a run went, for its summary.
@@ -1087,13 +937,4 @@ fn analyses<const D: usize>(scene: &Scene, sim: &Simulation<D>, energies: &[(f64
         }
     }
     out
-}
-
-/// A number with four significant digits, in plain or scientific notation.
-pub(super) fn significant(x: f64) -> String {
-    if x != 0.0 && !(1e-3..1e5).contains(&x.abs()) {
-        format!("{x:.3e}")
-    } else {
-        format!("{}", (x * 1e4).round() / 1e4)
-    }
 }

@@ -183,6 +183,10 @@ fn nan_max(a: f64, b: f64) -> f64 {
     if a.is_nan() || b.is_nan() { f64::NAN } else { a.max(b) }
 }
 
+/// The only rank of a run that is not split: every answer is its own. The
+/// solvers' rank links implement their traits for it.
+pub(crate) struct OneRank;
+
 /// Why a build without MPI that mpirun started as `size` copies refuses to
 /// run (each would run the whole scene), if it does: for more than one copy.
 pub fn copies_without_mpi(size: usize) -> Option<String> {

@@ -1,13 +1,13 @@
 //! A gas simulation from a [`GasScene`]: the initial condition's particles
 //! (the generators of [`crate::studies`]), the box and the settings.
 
+use super::problems::{evrard1988, gresho_chan1990, kelvin_helmholtz, lane_emden, noh, sedov_taylor, shock_tube};
 use super::{GasError, GasParticles, GasSettings, GasSimulation};
 use crate::domain::Domain;
 use crate::kernels::Kernel;
 use crate::math::Vector;
 use crate::physics::springel_hernquist2002::SmoothingLengthSettings;
 use crate::scene::gas::{GasScene, InitialGas, ViscositySwitch};
-use crate::studies::{evrard1988, gresho_chan1990, lane_emden, noh, sedov_taylor, shock_tube};
 
 /// How far the search box reaches beyond an open side of the gas's box, as a
 /// fraction of the box's length on that axis.
@@ -145,9 +145,7 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
                 Ok(sim)
             }
             InitialGas::KelvinHelmholtz { .. } => {
-                let layer = scene
-                    .initial
-                    .shear_layer()
+                let layer = kelvin_helmholtz::ShearLayer::of(&scene.initial)
                     .ok_or_else(|| GasError::Invalid("not a kelvin-helmholtz scene".into()))?;
                 let p = layer.particles(dx, gamma, hfact);
                 let mut sim = Self::new(kernel, open, settings, same_dimension(p))?;

@@ -13,6 +13,7 @@
 
 use super::{GasError, GasSimulation};
 use crate::comm::Communicator;
+use crate::comm::OneRank;
 use crate::decomposition::link::{Ghosted, Link};
 use crate::decomposition::{KeyGrid, particle_costs};
 use crate::fields::{Field, FieldMut, PerParticle};
@@ -22,7 +23,6 @@ use crate::math::Vector;
 use crate::neighbours::Whole;
 use crate::physics::springel_hernquist2002::{SUPPORT_PER_H, first_reach};
 use crate::scene::GasScene;
-use crate::simulation::OneRank;
 
 /// What a gas step of one rank asks of the others.
 pub(crate) trait GasRanks<K: Kernel, const D: usize> {

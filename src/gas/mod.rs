@@ -37,9 +37,11 @@ mod distributed;
 pub mod gingold_monaghan1977;
 pub mod morris_monaghan1997;
 pub mod price2008;
+pub mod problems;
 pub mod self_gravity;
 mod state;
 
+use crate::comm::OneRank;
 use crate::domain::Domain;
 use crate::fields::FieldMut;
 use crate::kernels::{Kernel, ScaledKernel};
@@ -48,7 +50,6 @@ use crate::neighbours::{NeighbourLists, Reach, SearchError, Whole, fill_adaptive
 use crate::physics::springel_hernquist2002::{
     self as grad_h, Among, SUPPORT_PER_H, SmoothingLengthError, SmoothingLengthSettings, Unsolved,
 };
-use crate::simulation::OneRank;
 pub use distributed::GasDistributed;
 use distributed::GasRanks;
 use rayon::prelude::*;

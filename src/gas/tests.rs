@@ -1,6 +1,6 @@
 use super::*;
+use crate::gas::problems::{gresho_chan1990, kelvin_helmholtz, noh, sedov_taylor, shock_tube};
 use crate::kernels::bspline::Cubic;
-use crate::studies::{gresho_chan1990, kelvin_helmholtz, noh, sedov_taylor, shock_tube};
 
 fn sod(left: usize) -> GasSimulation<Cubic, 1> {
     let settings = GasSettings::default();
@@ -397,14 +397,14 @@ fn a_polytrope_stays_in_equilibrium() {
         let keys = ["particles.spacing=0.15".to_string(), format!("initial.relaxation={relaxation}")];
         let scene = crate::scene::gas::GasScene::load_with("polytrope-3d", &keys).unwrap().0;
         let mut sim = GasSimulation::<Cubic, 3>::from_scene(&scene, Cubic).unwrap();
-        let rho0 = crate::studies::lane_emden::central_density(&sim);
+        let rho0 = crate::gas::problems::lane_emden::central_density(&sim);
         let mut worst: f64 = 0.0;
         while sim.time < 2.0 {
             let next = (sim.time + 0.1).min(2.0);
             while sim.time < next {
                 sim.step(next).unwrap();
             }
-            worst = worst.max((crate::studies::lane_emden::central_density(&sim) / rho0 - 1.0).abs());
+            worst = worst.max((crate::gas::problems::lane_emden::central_density(&sim) / rho0 - 1.0).abs());
         }
         worst
     };

@@ -174,7 +174,7 @@ fn bookkeeping(
     if step > MAX_COUNT {
         return Err(format!("its step count {step} is beyond {MAX_COUNT}"));
     }
-    let max_frame = crate::scene::MAX_FRAMES as u64 + 1;
+    let max_frame = crate::limits::MAX_FRAMES as u64 + 1;
     if next_frame > max_frame {
         return Err(format!("its next frame number {next_frame} is beyond the {max_frame} frames a run writes"));
     }

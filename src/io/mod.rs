@@ -233,7 +233,13 @@ pub(crate) fn parse_id(field: &str, what: &str) -> Result<u64, String> {
 /// At most 40 characters of a file's text for a message, control characters
 /// replaced: a malformed file may hold very long lines, or secrets.
 pub(crate) fn excerpt(text: &str) -> String {
-    crate::scene::excerpt(text, 40)
+    excerpt_of(text, 40)
+}
+
+/// At most `max` characters of `s`, control characters shown as `�`, with `…` if cut.
+pub(crate) fn excerpt_of(s: &str, max: usize) -> String {
+    let clean: String = s.chars().map(|c| if c.is_control() { '\u{fffd}' } else { c }).collect();
+    if clean.chars().count() <= max { clean } else { clean.chars().take(max).collect::<String>() + "…" }
 }
 
 /// The coordinate names of the components.

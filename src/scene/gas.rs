@@ -391,30 +391,6 @@ fn default_seed() -> f64 {
 }
 
 impl InitialGas {
-    /// The shear layer of a `kelvin-helmholtz` initial condition.
-    pub fn shear_layer(&self) -> Option<crate::studies::kelvin_helmholtz::ShearLayer> {
-        match *self {
-            InitialGas::KelvinHelmholtz {
-                outer_density,
-                inner_density,
-                outer_velocity,
-                inner_velocity,
-                width,
-                pressure,
-                seed,
-            } => Some(crate::studies::kelvin_helmholtz::ShearLayer {
-                outer_density,
-                inner_density,
-                outer_velocity,
-                inner_velocity,
-                width,
-                pressure,
-                seed,
-            }),
-            _ => None,
-        }
-    }
-
     /// The `type` name.
     pub fn name(&self) -> &'static str {
         match self {
@@ -764,7 +740,15 @@ impl GasScene {
                     );
                 }
             }
-            InitialGas::KelvinHelmholtz { .. } => {
+            InitialGas::KelvinHelmholtz {
+                outer_density,
+                inner_density,
+                outer_velocity,
+                inner_velocity,
+                width,
+                pressure,
+                seed,
+            } => {
                 let unit = d == 2 && (0..2).all(|k| dom.min[k] == 0.0 && dom.max[k] == 1.0);
                 if !(unit && all_periodic) {
                     return fail(
@@ -772,25 +756,23 @@ impl GasScene {
                         "the kelvin-helmholtz layer needs the 2D periodic unit box: min = [0, 0], max = [1, 1], periodic = [true, true]".into(),
                     );
                 }
-                let layer = self.initial.shear_layer().ok_or(("initial".to_string(), "a shear layer".to_string()))?;
-                positive("initial.outer_density", layer.outer_density)?;
-                positive("initial.inner_density", layer.inner_density)?;
-                positive("initial.pressure", layer.pressure)?;
-                super::finite("initial.outer_velocity", layer.outer_velocity)?;
-                super::finite("initial.inner_velocity", layer.inner_velocity)?;
-                super::finite("initial.seed", layer.seed)?;
+                positive("initial.outer_density", *outer_density)?;
+                positive("initial.inner_density", *inner_density)?;
+                positive("initial.pressure", *pressure)?;
+                super::finite("initial.outer_velocity", *outer_velocity)?;
+                super::finite("initial.inner_velocity", *inner_velocity)?;
+                super::finite("initial.seed", *seed)?;
                 for (key, v) in [
-                    ("initial.outer_density", layer.outer_density),
-                    ("initial.inner_density", layer.inner_density),
-                    ("initial.pressure", layer.pressure),
-                    ("initial.outer_velocity", layer.outer_velocity),
-                    ("initial.inner_velocity", layer.inner_velocity),
+                    ("initial.outer_density", *outer_density),
+                    ("initial.inner_density", *inner_density),
+                    ("initial.pressure", *pressure),
+                    ("initial.outer_velocity", *outer_velocity),
+                    ("initial.inner_velocity", *inner_velocity),
                 ] {
                     bounded(key, v)?;
                 }
-                let width = layer.width;
-                if !(width > 0.0 && width <= 0.1) {
-                    return fail("initial.width", format!("must be in (0, 0.1], got {}", num(width)));
+                if !(*width > 0.0 && *width <= 0.1) {
+                    return fail("initial.width", format!("must be in (0, 0.1], got {}", num(*width)));
                 }
             }
             InitialGas::Evrard { mass, radius, energy } => {

@@ -407,8 +407,7 @@ fn hdf5_available(asked: bool) -> Result<(), (String, String)> {
 pub const MAX_SUPPORT_RATIO: f64 = 16.0;
 /// The smallest CFL, force and viscous factor accepted: below it a run only takes longer.
 pub const MIN_STEP_FACTOR: f64 = 1e-3;
-/// The most frames a run may write.
-pub const MAX_FRAMES: f64 = 1e6;
+pub use crate::limits::MAX_FRAMES;
 
 impl Scene {
     /// Parses and validates a scene; `source_name` names it in messages.
@@ -1196,11 +1195,7 @@ fn toml_error(e: &toml::de::Error, text: &str) -> String {
     format!("line {line}, column {column}: {message} (at `{}`)", excerpt(source_line.trim(), 40))
 }
 
-/// At most `max` characters of `s`, control characters shown as `�`, with `…` if cut.
-pub(crate) fn excerpt(s: &str, max: usize) -> String {
-    let clean: String = s.chars().map(|c| if c.is_control() { '\u{fffd}' } else { c }).collect();
-    if clean.chars().count() <= max { clean } else { clean.chars().take(max).collect::<String>() + "…" }
-}
+pub(crate) use crate::io::excerpt_of as excerpt;
 
 /// A derived bound with four significant digits.
 fn short(x: f64) -> String {

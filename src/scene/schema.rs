@@ -593,15 +593,7 @@ pub struct RemeshingConfig {
     pub every: u64,
 }
 
-/// The time integrators.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum IntegratorKind {
-    /// Kick–drift–kick leapfrog.
-    Leapfrog,
-    /// Symplectic Euler: kick, then drift with the new velocity.
-    SymplecticEuler,
-}
+pub use crate::integrate::IntegratorKind;
 
 /// `[integrator]`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

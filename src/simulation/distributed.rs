@@ -61,8 +61,7 @@ impl<const D: usize> dyn Ranks<D> + '_ {
     }
 }
 
-/// The only rank: every answer is its own.
-pub(crate) struct OneRank;
+pub(crate) use crate::comm::OneRank;
 
 impl<const D: usize> Ranks<D> for OneRank {
     fn distributed(&self) -> bool {

@@ -18,6 +18,7 @@ mod floating_bodies;
 mod fuzz_readers;
 mod geometry_bodies;
 mod incompressible;
+mod layers;
 mod open_boundaries;
 mod reliability;
 mod safety;

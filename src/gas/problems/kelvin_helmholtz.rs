@@ -20,6 +20,7 @@
 use crate::gas::{GasParticles, GasSimulation};
 use crate::kernels::Kernel;
 use crate::math::Vector;
+use crate::scene::gas::InitialGas;
 use std::f64::consts::PI;
 
 /// The profile's parameters.
@@ -53,6 +54,23 @@ pub const MCNALLY: ShearLayer = ShearLayer {
 };
 
 impl ShearLayer {
+    /// The layer of a scene's `kelvin-helmholtz` initial condition (`None`
+    /// for any other).
+    pub fn of(initial: &InitialGas) -> Option<Self> {
+        match *initial {
+            InitialGas::KelvinHelmholtz {
+                outer_density,
+                inner_density,
+                outer_velocity,
+                inner_velocity,
+                width,
+                pressure,
+                seed,
+            } => Some(Self { outer_density, inner_density, outer_velocity, inner_velocity, width, pressure, seed }),
+            _ => None,
+        }
+    }
+
     /// `(ρ₁, ρ₂ or U₁, U₂)`'s profile at height `y ∈ [0, 1)`.
     fn profile(&self, outer: f64, inner: f64, y: f64) -> f64 {
         let mean = 0.5 * (outer - inner);
