@@ -703,12 +703,12 @@ fn bench_run_in<const D: usize>(args: &RunArgs, scene: &sph::scene::Scene) -> an
     }
     let wall_s = start.elapsed().as_secs_f64();
     bar.finish_and_clear();
-    let figures = RunFigures::of(&name, &sim, sim.step, sim.time, wall_s, setup_s);
+    let figures = RunFigures::of(&name, &sim, sim.step, sim.time, (wall_s, setup_s), 1);
     if args.json {
         println!("{}", figures.json());
         return Ok(());
     }
-    let f = &figures;
+    let (f, s) = (&figures.shared, &figures);
     println!(
         "{} steps to t = {:.6} s in {:.2} s ({:.2} s set-up), mean dt {:.3e} s, {:.3} µs per fluid particle-step",
         f.steps, f.sim_time, f.wall_s, f.setup_s, f.mean_dt, f.us_per_particle_step
@@ -717,9 +717,9 @@ fn bench_run_in<const D: usize>(args: &RunArgs, scene: &sph::scene::Scene) -> an
     if sim.model.solver.is_incompressible() {
         println!(
             "iterations per step: {:.2} density solve, {:.2} divergence solve; {} solves stopped at max_iterations",
-            f.mean_pressure_iterations, f.mean_divergence_iterations, sim.solve_stats.unconverged
+            s.mean_pressure_iterations, s.mean_divergence_iterations, sim.solve_stats.unconverged
         );
     }
-    println!("density error at the end: max {:.3e}, mean {:.3e}", f.max_density_error, f.mean_density_error);
+    println!("density error at the end: max {:.3e}, mean {:.3e}", s.max_density_error, s.mean_density_error);
     Ok(())
 }

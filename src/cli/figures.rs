@@ -4,19 +4,24 @@
 use serde::Serialize;
 use sph::simulation::{Simulation, Timings};
 
-/// One run's figures; the keys of `summary.json` and `sph bench run --json`.
+/// The figures every run's `summary.json` holds, liquid or gas, under the
+/// same keys; each family adds its own.
 #[derive(Clone, Debug, Serialize)]
-pub struct RunFigures {
+pub struct SharedFigures {
     /// The scene's name.
     pub scene: String,
-    /// The pressure solver.
+    /// The scheme: the liquid's pressure solver (`wcsph`, `dfsph`, …) or `gas`.
     pub solver: String,
     /// The dimension.
     pub dim: usize,
-    /// Fluid particles at the end.
-    pub fluid_particles: usize,
-    /// Wall particles.
+    /// Particles at the end, moving and boundary.
+    pub particles: usize,
+    /// The particles that move (fluid, or gas but its fixed boundary).
+    pub moving_particles: usize,
+    /// The boundary particles (walls, or the gas's fixed ones).
     pub boundary_particles: usize,
+    /// Ranks the run was split over.
+    pub ranks: usize,
     /// Worker threads.
     pub threads: usize,
     /// Steps taken.
@@ -29,8 +34,51 @@ pub struct RunFigures {
     pub setup_s: f64,
     /// `sim_time / steps` (s).
     pub mean_dt: f64,
-    /// `wall_s` per fluid particle and step (µs).
+    /// `wall_s` per moving particle and step (µs).
     pub us_per_particle_step: f64,
+}
+
+impl SharedFigures {
+    /// The figures of a run of `moving` moving and `boundary` boundary
+    /// particles that took `steps` steps over `sim_time` seconds.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        scene: &str,
+        solver: &str,
+        dim: usize,
+        (moving, boundary): (usize, usize),
+        ranks: usize,
+        steps: u64,
+        sim_time: f64,
+        (wall_s, setup_s): (f64, f64),
+    ) -> Self {
+        Self {
+            scene: scene.to_string(),
+            solver: solver.to_string(),
+            dim,
+            particles: moving + boundary,
+            moving_particles: moving,
+            boundary_particles: boundary,
+            ranks,
+            threads: rayon::current_num_threads(),
+            steps,
+            sim_time,
+            wall_s,
+            setup_s,
+            mean_dt: if steps > 0 { sim_time / steps as f64 } else { 0.0 },
+            us_per_particle_step: wall_s * 1e6 / (steps.max(1) as f64 * moving.max(1) as f64),
+        }
+    }
+}
+
+/// One liquid run's figures; the keys of `summary.json` and `sph bench run --json`.
+#[derive(Clone, Debug, Serialize)]
+pub struct RunFigures {
+    /// The figures every run has.
+    #[serde(flatten)]
+    pub shared: SharedFigures,
+    /// Fluid particles at the end (`moving_particles`, by its liquid name).
+    pub fluid_particles: usize,
     /// Density-solve iterations per step (0 for WCSPH).
     pub mean_pressure_iterations: f64,
     /// Divergence-solve iterations per step (0 but for DFSPH).
@@ -44,31 +92,31 @@ pub struct RunFigures {
 }
 
 impl RunFigures {
-    /// The figures of `sim` after `steps` steps over `sim_time` seconds.
+    /// The figures of `sim` after `steps` steps over `sim_time` seconds, on `ranks` ranks.
     pub fn of<const D: usize>(
         scene: &str,
         sim: &Simulation<D>,
         steps: u64,
         sim_time: f64,
-        wall_s: f64,
-        setup_s: f64,
+        (wall_s, setup_s): (f64, f64),
+        ranks: usize,
     ) -> Self {
         let d = sim.diagnostics();
         let s = sim.solve_stats;
         let per_step = |total: u64| if s.steps > 0 { total as f64 / s.steps as f64 } else { 0.0 };
+        let counts = (d.fluid_particles, sim.wall_count());
         Self {
-            scene: scene.to_string(),
-            solver: sim.model.solver.name().to_string(),
-            dim: D,
+            shared: SharedFigures::new(
+                scene,
+                sim.model.solver.name(),
+                D,
+                counts,
+                ranks,
+                steps,
+                sim_time,
+                (wall_s, setup_s),
+            ),
             fluid_particles: d.fluid_particles,
-            boundary_particles: sim.wall_count(),
-            threads: rayon::current_num_threads(),
-            steps,
-            sim_time,
-            wall_s,
-            setup_s,
-            mean_dt: if steps > 0 { sim_time / steps as f64 } else { 0.0 },
-            us_per_particle_step: wall_s * 1e6 / (steps.max(1) as f64 * d.fluid_particles.max(1) as f64),
             mean_pressure_iterations: per_step(s.total_pressure_iterations),
             mean_divergence_iterations: per_step(s.total_divergence_iterations),
             max_density_error: d.max_density_error,

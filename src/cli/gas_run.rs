@@ -2,6 +2,7 @@
 //! checkpoints and restarts, and the scene's check against its exact answer
 //! in the summary.
 
+use super::figures::SharedFigures;
 use super::progress;
 use super::ranks::together;
 use super::run_output::{
@@ -615,12 +616,11 @@ fn finish<K: Kernel, const D: usize>(
         if sim.settings().gravity.is_some() { format!(", potential {potential:.6e}") } else { String::new() },
         dir.join("frames").display(),
     );
-    let mut figures = serde_json::json!({
-        "scene": label, "dim": D, "particles": sim.particles.len(), "moving_particles": moving, "steps": steps,
-        "sim_time": sim.time - start_time, "wall_s": wall_s, "setup_s": setup_s, "us_per_particle_step": us,
-        "total_energy_change": energy_change, "momentum_change": momentum_change,
-        "threads": rayon::current_num_threads(), "ranks": ranks,
-    });
+    let counts = (moving, sim.particles.len() - moving);
+    let shared = SharedFigures::new(label, "gas", D, counts, ranks, steps, sim.time - start_time, (wall_s, setup_s));
+    let mut figures = serde_json::to_value(shared)?;
+    figures["total_energy_change"] = serde_json::json!(energy_change);
+    figures["momentum_change"] = serde_json::json!(momentum_change);
     check(sim, reference, &mut output, &mut summary, &mut figures)?;
     print!("{summary}");
     output.folder.write("summary.txt", &summary)?;

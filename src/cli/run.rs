@@ -718,7 +718,7 @@ fn finish<const D: usize>(
     let dir = output.folder.path().to_path_buf();
     let d = sim.diagnostics();
     let incompressible = sim.model.solver.is_incompressible();
-    let figures = RunFigures::of(label, sim, steps, sim.time - start_time, wall_time, setup_s);
+    let figures = RunFigures::of(label, sim, steps, sim.time - start_time, (wall_time, setup_s), ranks);
     let on_ranks =
         if ranks > 1 { format!(" on {ranks} ranks (the time split is the first rank's)") } else { String::new() };
     let open = if sim.model.open.is_empty() {
@@ -731,7 +731,7 @@ fn finish<const D: usize>(
          time: {}\n\
          kinetic energy {:.6e} J, {} = {:.4}, {} fluid particles ({removed} left the domain{open}), frames in {}\n",
         sim.time,
-        figures.us_per_particle_step,
+        figures.shared.us_per_particle_step,
         time_split(&sim.timings, incompressible),
         d.kinetic_energy,
         if incompressible { "max compression max(ρ/ρ₀ − 1, 0)" } else { "max |ρ/ρ₀ − 1|" },

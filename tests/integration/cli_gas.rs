@@ -59,6 +59,10 @@ fn sod_run_writes_gas_frames_and_its_errors() {
         "t,dt,kinetic_energy,thermal_energy,potential_energy,total_energy,momentum_x,particles"
     );
     let summary = json(&out.join("summary.json"));
+    for key in super::cli_run::SHARED_SUMMARY_KEYS {
+        assert!(summary.get(key).is_some(), "the gas summary has no `{key}`: {summary}");
+    }
+    assert_eq!((summary["solver"].as_str(), summary["ranks"].as_u64()), (Some("gas"), Some(1)));
     // 7.6e-3, 1.4e-2, 8.3e-3 at this resolution when written.
     let l1 = |k: &str| summary[k].as_f64().unwrap();
     assert!(l1("l1_density") < 9e-3 && l1("l1_velocity") < 1.7e-2 && l1("l1_pressure") < 1e-2, "{summary}");

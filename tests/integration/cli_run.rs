@@ -41,13 +41,15 @@ csv = true
 dam_break_column_width = 0.1
 "#;
 
-/// The keys of `summary.json` and `sph bench run --json`.
-const SUMMARY_KEYS: [&str; 16] = [
+/// The keys every run's `summary.json` holds, liquid or gas.
+pub(crate) const SHARED_SUMMARY_KEYS: [&str; 14] = [
     "scene",
     "solver",
     "dim",
-    "fluid_particles",
+    "particles",
+    "moving_particles",
     "boundary_particles",
+    "ranks",
     "threads",
     "steps",
     "sim_time",
@@ -55,6 +57,12 @@ const SUMMARY_KEYS: [&str; 16] = [
     "setup_s",
     "mean_dt",
     "us_per_particle_step",
+];
+
+/// The keys of a liquid run's `summary.json` and `sph bench run --json`
+/// besides the shared ones.
+const SUMMARY_KEYS: [&str; 5] = [
+    "fluid_particles",
     "mean_pressure_iterations",
     "mean_divergence_iterations",
     "max_density_error",
@@ -129,7 +137,7 @@ fn a_run_writes_frames_series_diagnostics_and_the_front() {
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     let mut keys: Vec<&str> = summary.as_object().unwrap().keys().map(String::as_str).collect();
     keys.sort_unstable();
-    let mut expected = SUMMARY_KEYS.to_vec();
+    let mut expected = [&SHARED_SUMMARY_KEYS[..], &SUMMARY_KEYS].concat();
     expected.sort_unstable();
     assert_eq!(keys, expected);
     assert_eq!(summary["solver"], "wcsph");
@@ -326,7 +334,7 @@ fn bench_run_and_set() {
     let json: serde_json::Value = serde_json::from_str(text(&out.stdout).trim()).unwrap();
     let mut keys: Vec<&str> = json.as_object().unwrap().keys().map(String::as_str).collect();
     keys.sort_unstable();
-    let mut expected = SUMMARY_KEYS.to_vec();
+    let mut expected = [&SHARED_SUMMARY_KEYS[..], &SUMMARY_KEYS].concat();
     expected.sort_unstable();
     assert_eq!(keys, expected);
     assert_eq!(json["solver"], "dfsph");
