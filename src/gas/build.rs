@@ -1,7 +1,7 @@
 //! A gas simulation from a [`GasScene`]: the initial condition's particles
 //! (the generators of [`crate::studies`]), the box and the settings.
 
-use super::problems::{evrard1988, gresho_chan1990, kelvin_helmholtz, lane_emden, noh, sedov_taylor, shock_tube};
+use super::problems::{evrard1988, gresho_chan1990, lane_emden, noh, sedov_taylor, shock_tube};
 use super::{GasError, GasParticles, GasSettings, GasSimulation};
 use crate::domain::Domain;
 use crate::kernels::Kernel;
@@ -145,7 +145,9 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
                 Ok(sim)
             }
             InitialGas::KelvinHelmholtz { .. } => {
-                let layer = kelvin_helmholtz::ShearLayer::of(&scene.initial)
+                let layer = scene
+                    .initial
+                    .shear_layer()
                     .ok_or_else(|| GasError::Invalid("not a kelvin-helmholtz scene".into()))?;
                 let p = layer.particles(dx, gamma, hfact);
                 let mut sim = Self::new(kernel, open, settings, same_dimension(p))?;

@@ -390,7 +390,45 @@ fn default_seed() -> f64 {
     0.01
 }
 
+/// The parameters of a Kelvin–Helmholtz shear layer (`gas::problems::kelvin_helmholtz`
+/// builds it and measures its growth).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShearLayer {
+    /// The outer layers' density `ρ₁`.
+    pub outer_density: f64,
+    /// The inner layer's density `ρ₂`.
+    pub inner_density: f64,
+    /// The outer layers' velocity `U₁`.
+    pub outer_velocity: f64,
+    /// The inner layer's velocity `U₂`.
+    pub inner_velocity: f64,
+    /// The transition's half-width `L`.
+    pub width: f64,
+    /// The uniform pressure.
+    pub pressure: f64,
+    /// The seed's amplitude (of `v_y = A sin(4πx)`).
+    pub seed: f64,
+}
+
 impl InitialGas {
+    /// The shear layer of a `kelvin-helmholtz` initial condition.
+    pub fn shear_layer(&self) -> Option<ShearLayer> {
+        match *self {
+            InitialGas::KelvinHelmholtz {
+                outer_density,
+                inner_density,
+                outer_velocity,
+                inner_velocity,
+                width,
+                pressure,
+                seed,
+            } => {
+                Some(ShearLayer { outer_density, inner_density, outer_velocity, inner_velocity, width, pressure, seed })
+            }
+            _ => None,
+        }
+    }
+
     /// The `type` name.
     pub fn name(&self) -> &'static str {
         match self {
@@ -740,15 +778,7 @@ impl GasScene {
                     );
                 }
             }
-            InitialGas::KelvinHelmholtz {
-                outer_density,
-                inner_density,
-                outer_velocity,
-                inner_velocity,
-                width,
-                pressure,
-                seed,
-            } => {
+            InitialGas::KelvinHelmholtz { .. } => {
                 let unit = d == 2 && (0..2).all(|k| dom.min[k] == 0.0 && dom.max[k] == 1.0);
                 if !(unit && all_periodic) {
                     return fail(
@@ -756,23 +786,25 @@ impl GasScene {
                         "the kelvin-helmholtz layer needs the 2D periodic unit box: min = [0, 0], max = [1, 1], periodic = [true, true]".into(),
                     );
                 }
-                positive("initial.outer_density", *outer_density)?;
-                positive("initial.inner_density", *inner_density)?;
-                positive("initial.pressure", *pressure)?;
-                super::finite("initial.outer_velocity", *outer_velocity)?;
-                super::finite("initial.inner_velocity", *inner_velocity)?;
-                super::finite("initial.seed", *seed)?;
+                let layer = self.initial.shear_layer().ok_or(("initial".to_string(), "a shear layer".to_string()))?;
+                positive("initial.outer_density", layer.outer_density)?;
+                positive("initial.inner_density", layer.inner_density)?;
+                positive("initial.pressure", layer.pressure)?;
+                super::finite("initial.outer_velocity", layer.outer_velocity)?;
+                super::finite("initial.inner_velocity", layer.inner_velocity)?;
+                super::finite("initial.seed", layer.seed)?;
                 for (key, v) in [
-                    ("initial.outer_density", *outer_density),
-                    ("initial.inner_density", *inner_density),
-                    ("initial.pressure", *pressure),
-                    ("initial.outer_velocity", *outer_velocity),
-                    ("initial.inner_velocity", *inner_velocity),
+                    ("initial.outer_density", layer.outer_density),
+                    ("initial.inner_density", layer.inner_density),
+                    ("initial.pressure", layer.pressure),
+                    ("initial.outer_velocity", layer.outer_velocity),
+                    ("initial.inner_velocity", layer.inner_velocity),
                 ] {
                     bounded(key, v)?;
                 }
-                if !(*width > 0.0 && *width <= 0.1) {
-                    return fail("initial.width", format!("must be in (0, 0.1], got {}", num(*width)));
+                let width = layer.width;
+                if !(width > 0.0 && width <= 0.1) {
+                    return fail("initial.width", format!("must be in (0, 0.1], got {}", num(width)));
                 }
             }
             InitialGas::Evrard { mass, radius, energy } => {

@@ -20,27 +20,9 @@
 use crate::gas::{GasParticles, GasSimulation};
 use crate::kernels::Kernel;
 use crate::math::Vector;
-use crate::scene::gas::InitialGas;
 use std::f64::consts::PI;
 
-/// The profile's parameters.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ShearLayer {
-    /// The outer layers' density `ρ₁`.
-    pub outer_density: f64,
-    /// The inner layer's density `ρ₂`.
-    pub inner_density: f64,
-    /// The outer layers' velocity `U₁`.
-    pub outer_velocity: f64,
-    /// The inner layer's velocity `U₂`.
-    pub inner_velocity: f64,
-    /// The transition's half-width `L`.
-    pub width: f64,
-    /// The uniform pressure.
-    pub pressure: f64,
-    /// The seed's amplitude (of `v_y = A sin(4πx)`).
-    pub seed: f64,
-}
+pub use crate::scene::gas::ShearLayer;
 
 /// McNally et al.'s layer.
 pub const MCNALLY: ShearLayer = ShearLayer {
@@ -54,23 +36,6 @@ pub const MCNALLY: ShearLayer = ShearLayer {
 };
 
 impl ShearLayer {
-    /// The layer of a scene's `kelvin-helmholtz` initial condition (`None`
-    /// for any other).
-    pub fn of(initial: &InitialGas) -> Option<Self> {
-        match *initial {
-            InitialGas::KelvinHelmholtz {
-                outer_density,
-                inner_density,
-                outer_velocity,
-                inner_velocity,
-                width,
-                pressure,
-                seed,
-            } => Some(Self { outer_density, inner_density, outer_velocity, inner_velocity, width, pressure, seed }),
-            _ => None,
-        }
-    }
-
     /// `(ρ₁, ρ₂ or U₁, U₂)`'s profile at height `y ∈ [0, 1)`.
     fn profile(&self, outer: f64, inner: f64, y: f64) -> f64 {
         let mean = 0.5 * (outer - inner);
