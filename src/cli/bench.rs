@@ -1,11 +1,12 @@
 //! `sph bench`: timings of the expensive passes, as medians over repeated runs.
 
-use super::{at_least_one, positive, progress, signals, whole_in};
+use super::{at_least_one, positive, signals, whole_in};
 use anyhow::{Context, bail};
 use rand::SeedableRng;
 use rand_distr::{Distribution, StandardNormal};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use sph::domain::Domain;
+use sph::engine::progress;
 use sph::kernels::{Kernel, KernelKind, KernelVisitor};
 use sph::math::Vector;
 use sph::neighbours::{Method, NeighbourLists, NeighbourSearch};
@@ -667,7 +668,7 @@ fn bench_run(args: &RunArgs) -> anyhow::Result<()> {
 }
 
 fn bench_run_in<const D: usize>(args: &RunArgs, scene: &sph::scene::Scene) -> anyhow::Result<()> {
-    use super::figures::{RunFigures, time_split};
+    use sph::run::figures::{RunFigures, time_split};
     use sph::simulation::Simulation;
     let end_time = args.end_time.unwrap_or(scene.end_time);
     let setup = Instant::now();

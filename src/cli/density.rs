@@ -1,9 +1,10 @@
 //! `sph density`: the report's kernel-accuracy study, on a lattice, a perturbed
 //! lattice, random positions or positions read from a file.
 
-use super::{at_least_one, non_negative, positive, progress, signals};
+use super::{at_least_one, non_negative, positive, signals};
 use anyhow::{Context, bail};
 use sph::domain::Domain;
+use sph::engine::progress;
 use sph::io::run_folder::{Claim, RunFolder, Status, clean_path};
 use sph::io::{Snapshot, format_f64, push_f64};
 use sph::kernels::{Kernel, KernelKind};

@@ -1,19 +1,12 @@
 //! Command-line parsing and the subcommands.
 
 mod bench;
-mod body_log;
 mod decompose;
 mod density;
-mod figures;
-mod gas_run;
-mod probe_log;
-mod progress;
 mod ranks;
 mod run;
-mod run_output;
 mod signals;
 mod surface;
-mod time_series;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -68,7 +61,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
 /// and the progress bars of the library's long set-up work.
 pub fn install_signals() {
     signals::install();
-    progress::show_long_work();
+    sph::engine::progress::show_long_work();
 }
 
 /// Whether an error is one another rank reports (the process ends with exit
@@ -125,7 +118,7 @@ fn usage_line(rendered: &str) -> String {
 
 /// An error and its causes on one line.
 pub fn one_line(e: &anyhow::Error) -> String {
-    e.chain().map(|c| c.to_string()).collect::<Vec<_>>().join(": ")
+    sph::engine::link::one_line(e)
 }
 
 /// Parses a number that `accept` allows (`what` says which), naming one

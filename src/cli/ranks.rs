@@ -9,11 +9,9 @@
 
 use sph::comm::{Communicator, Serial, Threads};
 
-/// An error the first rank reports: the other ranks end with exit code 2
-/// without a message of their own.
-#[derive(Debug, thiserror::Error)]
-#[error("another rank reports why the run stopped")]
-pub struct Reported;
+pub use sph::engine::link::Reported;
+#[cfg(feature = "mpi")]
+use sph::engine::link::together;
 
 /// Runs `work` on the ranks this process takes part in: the processes of an
 /// MPI job (built with the `mpi` feature), else `in_process` ranks as
@@ -43,18 +41,5 @@ pub fn with_ranks(
     match in_process {
         None | Some(1) => work(&Serial),
         Some(p) => Threads::run(p, |comm| work(comm)).into_iter().next().unwrap_or(Ok(())),
-    }
-}
-
-/// Every rank's `local` outcome, agreed (collective): `Ok` on every rank if
-/// all succeeded; else, on the first rank, its own error or the failing
-/// rank's message, and [`Reported`] on the others.
-pub fn together<T>(comm: &dyn Communicator, local: anyhow::Result<T>) -> anyhow::Result<T> {
-    let message = local.as_ref().err().map(super::one_line);
-    match comm.all_ok(message.map_or(Ok(()), Err)) {
-        Ok(()) => local,
-        Err(_) if comm.rank() != 0 => Err(Reported.into()),
-        Err(failure) if failure.rank == 0 => local,
-        Err(failure) => Err(anyhow::anyhow!("rank {} of {}: {}", failure.rank, comm.size(), failure.message)),
     }
 }

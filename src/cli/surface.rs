@@ -1,8 +1,8 @@
 //! `sph surface`: surface meshes of a 3D run's fluid frames
 //! ([`sph::surface`], splashsurf), one file per frame and a `.pvd` series.
 
-use super::progress;
 use anyhow::{Context, bail};
+use sph::engine::progress;
 use sph::io::run_folder::{Claim, RunFolder, Status};
 use sph::surface::{SurfaceSettings, reconstruct};
 use std::path::{Path, PathBuf};

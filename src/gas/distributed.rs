@@ -16,6 +16,7 @@ use crate::comm::Communicator;
 use crate::comm::OneRank;
 use crate::decomposition::link::{Ghosted, Link};
 use crate::decomposition::{KeyGrid, particle_costs};
+use crate::engine::{REBALANCE_ABOVE, Scheme};
 use crate::fields::{Field, FieldMut, PerParticle};
 use crate::io::checkpoint::RunState;
 use crate::kernels::Kernel;
@@ -205,7 +206,18 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
 pub struct GasDistributed<'c, C: Communicator, K: Kernel, const D: usize> {
     /// This rank's particles (the owned ones between steps).
     pub gas: GasSimulation<K, D>,
+    /// The last step taken (the checkpoint's on a restart, 0 at the start).
+    pub dt: f64,
     link: Link<'c, C, D>,
+}
+
+/// The whole gas on the first rank with the last step taken: what a frame's
+/// diagnostics row and a checkpoint are written from.
+pub struct GatheredGas<K: Kernel, const D: usize> {
+    /// The particles, in id order.
+    pub gas: GasSimulation<K, D>,
+    /// The last step taken.
+    pub dt: f64,
 }
 
 impl<'c, C: Communicator, K: Kernel, const D: usize> GasDistributed<'c, C, K, D> {
@@ -232,7 +244,9 @@ impl<'c, C: Communicator, K: Kernel, const D: usize> GasDistributed<'c, C, K, D>
     /// This rank's part of a checkpoint's state, written on any number of
     /// ranks: it continues exactly as the run that wrote it would have.
     pub fn from_state(comm: &'c C, state: &RunState, scene: &GasScene, kernel: K) -> Result<Self, GasError> {
-        Self::split(comm, GasSimulation::from_state(state, scene, kernel)?)
+        let mut run = Self::split(comm, GasSimulation::from_state(state, scene, kernel)?)?;
+        run.dt = state.dt;
+        Ok(run)
     }
 
     /// Keeps the particles of this rank's key range of the whole set `gas`.
@@ -249,7 +263,7 @@ impl<'c, C: Communicator, K: Kernel, const D: usize> GasDistributed<'c, C, K, D>
             particle_costs(&gas.domain, &gas.particles.position, &radii, &active).map_err(GasError::Search)?
         };
         let link = Link::split(comm, grid, reach, &mut gas, &costs);
-        Ok(Self { gas, link })
+        Ok(Self { gas, dt: 0.0, link })
     }
 
     /// The number of ranks.
@@ -299,6 +313,39 @@ impl<'c, C: Communicator, K: Kernel, const D: usize> GasDistributed<'c, C, K, D>
         (0..self.gas.particles.len())
             .map(|i| 1 + if i < lists.len() { lists.neighbours(i).len() as u64 } else { 0 })
             .collect()
+    }
+}
+
+impl<C: Communicator, K: Kernel, const D: usize> Scheme for GasDistributed<'_, C, K, D> {
+    type Whole = GatheredGas<K, D>;
+    const TIME_UNIT: &'static str = "";
+
+    fn time(&self) -> f64 {
+        self.gas.time
+    }
+
+    fn steps(&self) -> u64 {
+        self.gas.steps
+    }
+
+    fn ranks(&self) -> usize {
+        GasDistributed::ranks(self)
+    }
+
+    /// Steps land on the frames' times and on the end time exactly.
+    fn step(&mut self, frame_time: f64, end_time: f64) -> anyhow::Result<Vec<u64>> {
+        let target = frame_time.min(end_time);
+        let target = if target > self.gas.time { target } else { end_time };
+        self.dt = GasDistributed::step(self, target)?;
+        Ok(Vec::new())
+    }
+
+    fn gather(&self) -> Option<GatheredGas<K, D>> {
+        GasDistributed::gather(self).map(|gas| GatheredGas { gas, dt: self.dt })
+    }
+
+    fn keep_balanced(&mut self) {
+        GasDistributed::keep_balanced(self, REBALANCE_ABOVE);
     }
 }
 

@@ -50,8 +50,8 @@ use crate::neighbours::{NeighbourLists, Reach, SearchError, Whole, fill_adaptive
 use crate::physics::springel_hernquist2002::{
     self as grad_h, Among, SUPPORT_PER_H, SmoothingLengthError, SmoothingLengthSettings, Unsolved,
 };
-pub use distributed::GasDistributed;
 use distributed::GasRanks;
+pub use distributed::{GasDistributed, GatheredGas};
 use rayon::prelude::*;
 use std::fmt;
 

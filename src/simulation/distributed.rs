@@ -16,6 +16,7 @@ use crate::comm::wire::{decode, encode};
 use crate::comm::{Communicator, ExactSum, par_exact_sum};
 use crate::decomposition::link::{Ghosted, Link};
 use crate::decomposition::{KeyGrid, Partition, particle_costs};
+use crate::engine::{REBALANCE_ABOVE, Scheme};
 use crate::fields::FieldMut;
 use crate::io::checkpoint::RunState;
 use crate::math::Vector;
@@ -278,6 +279,36 @@ impl<'c, C: Communicator, const D: usize> Distributed<'c, C, D> {
         sums.extend((0..D).map(|k| par_exact_sum(fluid().map(|i| p.mass[i] * p.velocity[i][k]))));
         self.link.comm.all_reduce_exact(&mut sums);
         (sums[0].value(), sums[1].value(), Vector::from_fn(|k| sums[2 + k].value()))
+    }
+}
+
+impl<C: Communicator, const D: usize> Scheme for Distributed<'_, C, D> {
+    type Whole = Simulation<D>;
+    const TIME_UNIT: &'static str = " s";
+
+    fn time(&self) -> f64 {
+        self.sim.time
+    }
+
+    fn steps(&self) -> u64 {
+        self.sim.step
+    }
+
+    fn ranks(&self) -> usize {
+        Distributed::ranks(self)
+    }
+
+    /// Steps to `end_time`; the frames fall where the steps land.
+    fn step(&mut self, _frame_time: f64, end_time: f64) -> anyhow::Result<Vec<u64>> {
+        Ok(Distributed::step(self, end_time)?.removed)
+    }
+
+    fn gather(&self) -> Option<Simulation<D>> {
+        Distributed::gather(self)
+    }
+
+    fn keep_balanced(&mut self) {
+        Distributed::keep_balanced(self, REBALANCE_ABOVE);
     }
 }
 

@@ -3,12 +3,12 @@
 //! sample, kept up to the checkpoint when a run continues in its folder,
 //! and plotted one chart per column.
 
-use sph::io::run_folder::RunFolder;
-use sph::plot::{LineChart, Series, SeriesStyle, line_charts};
+use crate::io::run_folder::RunFolder;
+use crate::plot::{LineChart, Series, SeriesStyle, line_charts};
 use std::path::Path;
 
 /// A CSV file whose first column is the time `t`.
-pub(super) struct TimeSeries {
+pub struct TimeSeries {
     file: &'static str,
     interval: f64,
     /// The next sample's number: sample `k` is due at `k · interval`.
@@ -20,13 +20,7 @@ impl TimeSeries {
     /// `file` with its `header` line, samples due every `interval` from
     /// `restart` on (the start if `None`), with the rows up to then that
     /// `kept` (the folder of the run continued) holds.
-    pub(super) fn new(
-        file: &'static str,
-        header: &str,
-        interval: f64,
-        restart: Option<f64>,
-        kept: Option<&Path>,
-    ) -> Self {
+    pub fn new(file: &'static str, header: &str, interval: f64, restart: Option<f64>, kept: Option<&Path>) -> Self {
         let mut series = Self { file, interval, next: 0, csv: format!("{header}\n") };
         if let Some(t0) = restart {
             series.advance(t0);
@@ -44,44 +38,44 @@ impl TimeSeries {
     }
 
     /// Marks the samples due up to `t` as taken.
-    pub(super) fn advance(&mut self, t: f64) {
+    pub fn advance(&mut self, t: f64) {
         self.next = (t / self.interval * (1.0 + 1e-9)).floor() as u64 + 1;
     }
 
     /// Whether a sample is due at `t`.
-    pub(super) fn due(&self, t: f64) -> bool {
+    pub fn due(&self, t: f64) -> bool {
         t >= self.next as f64 * self.interval * (1.0 - 1e-9)
     }
 
     /// Appends a row: `t`, then the `label` (if any), then the values.
-    pub(super) fn push(&mut self, t: f64, label: Option<&str>, values: impl IntoIterator<Item = f64>) {
-        sph::io::push_f64(&mut self.csv, t);
+    pub fn push(&mut self, t: f64, label: Option<&str>, values: impl IntoIterator<Item = f64>) {
+        crate::io::push_f64(&mut self.csv, t);
         if let Some(label) = label {
             self.csv.push(',');
             self.csv.push_str(label);
         }
         for v in values {
             self.csv.push(',');
-            sph::io::push_f64(&mut self.csv, v);
+            crate::io::push_f64(&mut self.csv, v);
         }
         self.csv.push('\n');
     }
 
     /// Writes the file.
-    pub(super) fn write(&self, folder: &mut RunFolder) -> anyhow::Result<()> {
+    pub fn write(&self, folder: &mut RunFolder) -> anyhow::Result<()> {
         folder.write(self.file, &self.csv)?;
         Ok(())
     }
 
     /// The header's names and the rows, split at commas.
-    pub(super) fn table(&self) -> (Vec<&str>, Vec<Vec<&str>>) {
+    pub fn table(&self) -> (Vec<&str>, Vec<Vec<&str>>) {
         let mut lines = self.csv.lines();
         let header = lines.next().unwrap_or_default().split(',').collect();
         (header, lines.map(|l| l.split(',').collect()).collect())
     }
 
     /// The record of column `name`: `(t, value)` rows.
-    pub(super) fn column(&self, name: &str) -> Vec<(f64, f64)> {
+    pub fn column(&self, name: &str) -> Vec<(f64, f64)> {
         let (header, rows) = self.table();
         let Some(c) = header.iter().position(|col| *col == name) else { return Vec::new() };
         rows.iter().filter_map(|r| Some((r.first()?.parse().ok()?, r.get(c)?.parse().ok()?))).collect()
@@ -89,7 +83,7 @@ impl TimeSeries {
 
     /// `png`: one chart per value column (after `labels`, the label column's
     /// index if rows carry one), each with a line per label, its unit from `unit`.
-    pub(super) fn plot(
+    pub fn plot(
         &self,
         folder: &mut RunFolder,
         png: &str,

@@ -10,16 +10,16 @@
 
 use super::probe_log::sample_interval;
 use super::time_series::TimeSeries;
-use sph::io::run_folder::RunFolder;
-use sph::scene::Scene;
-use sph::simulation::Simulation;
+use crate::io::run_folder::RunFolder;
+use crate::scene::Scene;
+use crate::simulation::Simulation;
 use std::path::Path;
 
 /// The body file of a run.
-pub(super) const BODIES: &str = "bodies.csv";
+pub const BODIES: &str = "bodies.csv";
 
 /// The header of `bodies.csv` in `D` dimensions.
-pub(super) fn header(d: usize) -> String {
+pub fn header(d: usize) -> String {
     let axes = &["x", "y", "z"][..d];
     let prefixed = |p: &str| axes.iter().map(|a| format!("{p}{a}")).collect::<Vec<_>>();
     let mut columns: Vec<String> = vec!["t".into(), "body".into()];
@@ -45,7 +45,7 @@ pub(super) fn header(d: usize) -> String {
 }
 
 /// The bodies' record of a run.
-pub(super) struct BodyLog {
+pub struct BodyLog {
     series: TimeSeries,
     any: bool,
 }
@@ -53,29 +53,24 @@ pub(super) struct BodyLog {
 impl BodyLog {
     /// The record of the scene's bodies from `restart` on, with the rows up
     /// to then that `kept` holds.
-    pub(super) fn new<const D: usize>(
-        sim: &Simulation<D>,
-        scene: &Scene,
-        restart: Option<f64>,
-        kept: Option<&Path>,
-    ) -> Self {
+    pub fn new<const D: usize>(sim: &Simulation<D>, scene: &Scene, restart: Option<f64>, kept: Option<&Path>) -> Self {
         let series = TimeSeries::new(BODIES, &header(D), sample_interval(scene), restart, kept);
         Self { series, any: !sim.bodies.is_empty() }
     }
 
     /// Whether there are bodies and a sample is due at `t`.
-    pub(super) fn due(&self, t: f64) -> bool {
+    pub fn due(&self, t: f64) -> bool {
         self.any && self.series.due(t)
     }
 
     /// Marks the samples due up to `t` as taken.
-    pub(super) fn advance(&mut self, t: f64) {
+    pub fn advance(&mut self, t: f64) {
         self.series.advance(t);
     }
 
     /// A row per body of `sim` (any rank's: every rank holds the same
     /// bodies), into the file.
-    pub(super) fn record<const D: usize>(&mut self, sim: &Simulation<D>, folder: &mut RunFolder) -> anyhow::Result<()> {
+    pub fn record<const D: usize>(&mut self, sim: &Simulation<D>, folder: &mut RunFolder) -> anyhow::Result<()> {
         for body in &sim.bodies {
             let frame = body.frame();
             let mut values: Vec<f64> = frame.centre.0.to_vec();
@@ -102,7 +97,7 @@ impl BodyLog {
     }
 
     /// `bodies.png`: each column against time, a line per body.
-    pub(super) fn plot(&self, folder: &mut RunFolder, label: &str) -> anyhow::Result<()> {
+    pub fn plot(&self, folder: &mut RunFolder, label: &str) -> anyhow::Result<()> {
         if !self.any {
             return Ok(());
         }

@@ -2,23 +2,23 @@
 //! `output.probe_interval` of simulated time.
 
 use super::time_series::TimeSeries;
-use sph::io::run_folder::RunFolder;
-use sph::scene::{ProbeKind, Scene};
-use sph::simulation::Simulation;
-use sph::simulation::probes::{Probe, sample};
+use crate::io::run_folder::RunFolder;
+use crate::scene::{ProbeKind, Scene};
+use crate::simulation::Simulation;
+use crate::simulation::probes::{Probe, sample};
 use std::path::Path;
 
 /// The probe file of a run.
-pub(super) const PROBES: &str = "probes.csv";
+pub const PROBES: &str = "probes.csv";
 
 /// The simulated time between samples of probes and bodies:
 /// `output.probe_interval`, else the frame interval.
-pub(super) fn sample_interval(scene: &Scene) -> f64 {
+pub fn sample_interval(scene: &Scene) -> f64 {
     scene.output.probe_interval.unwrap_or(scene.output.interval)
 }
 
 /// The probes of a run and what they have recorded.
-pub(super) struct ProbeLog<const D: usize> {
+pub struct ProbeLog<const D: usize> {
     probes: Vec<Probe<D>>,
     series: TimeSeries,
 }
@@ -27,8 +27,8 @@ impl<const D: usize> ProbeLog<D> {
     /// The scene's probes, their samples due from `restart` on (the start if
     /// `None`), with the rows up to then that `kept` (the folder of the run
     /// continued) holds.
-    pub(super) fn new(scene: &Scene, restart: Option<f64>, kept: Option<&Path>) -> Self {
-        let vector = |v: &[f64]| sph::math::Vector::<D>::from_fn(|k| v.get(k).copied().unwrap_or(0.0));
+    pub fn new(scene: &Scene, restart: Option<f64>, kept: Option<&Path>) -> Self {
+        let vector = |v: &[f64]| crate::math::Vector::<D>::from_fn(|k| v.get(k).copied().unwrap_or(0.0));
         let probes: Vec<Probe<D>> = (scene.probe.iter())
             .map(|p| match p.kind {
                 ProbeKind::Point => Probe::Point { name: p.name.clone(), at: vector(&p.at) },
@@ -42,17 +42,17 @@ impl<const D: usize> ProbeLog<D> {
     }
 
     /// Marks the samples due up to `t` as taken.
-    pub(super) fn advance(&mut self, t: f64) {
+    pub fn advance(&mut self, t: f64) {
         self.series.advance(t);
     }
 
     /// Whether there are probes and a sample is due at `t`.
-    pub(super) fn due(&self, t: f64) -> bool {
+    pub fn due(&self, t: f64) -> bool {
         !self.probes.is_empty() && self.series.due(t)
     }
 
     /// Samples `sim` and writes the file (then [`advance`](Self::advance)).
-    pub(super) fn record(&mut self, sim: &Simulation<D>, folder: &mut RunFolder) -> anyhow::Result<()> {
+    pub fn record(&mut self, sim: &Simulation<D>, folder: &mut RunFolder) -> anyhow::Result<()> {
         self.series.push(sim.time, None, sample(sim, &self.probes));
         self.series.write(folder)
     }
@@ -66,9 +66,9 @@ impl<const D: usize> ProbeLog<D> {
     /// probe's waves over the second half of the run to `end_time` against
     /// the first piston's waves of theory, in the still water of the fluid
     /// boxes (from their lowest floor to the gauge's first sample).
-    pub(super) fn wave_maker(&self, scene: &Scene, end_time: f64) -> Option<String> {
-        use sph::scene::MotionConfig;
-        use sph::studies::biesel1951;
+    pub fn wave_maker(&self, scene: &Scene, end_time: f64) -> Option<String> {
+        use crate::scene::MotionConfig;
+        use crate::studies::biesel1951;
         if !scene.analysis.wave_maker {
             return None;
         }
@@ -105,7 +105,7 @@ impl<const D: usize> ProbeLog<D> {
     }
 
     /// `probes.png`: each column against time, one chart per column.
-    pub(super) fn plot(&self, folder: &mut RunFolder, label: &str) -> anyhow::Result<()> {
+    pub fn plot(&self, folder: &mut RunFolder, label: &str) -> anyhow::Result<()> {
         if self.probes.is_empty() {
             return Ok(());
         }

@@ -1,8 +1,8 @@
 //! The figures of a finished run, as `sph bench run --json` prints them and
 //! `sph run` writes them into `summary.json`, and the split of the step time.
 
+use crate::simulation::{Simulation, Timings};
 use serde::Serialize;
-use sph::simulation::{Simulation, Timings};
 
 /// The figures every run's `summary.json` holds, liquid or gas, under the
 /// same keys; each family adds its own.

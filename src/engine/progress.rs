@@ -17,7 +17,7 @@ pub fn bar(len: u64, unit: &str) -> ProgressBar {
 /// one bar per piece of work, cleared when it is done.
 pub fn show_long_work() {
     let current: Mutex<Option<(&'static str, ProgressBar)>> = Mutex::new(None);
-    sph::interrupt::set_reporter(Box::new(move |what, done, total| {
+    crate::interrupt::set_reporter(Box::new(move |what, done, total| {
         let mut current = current.lock().unwrap_or_else(|e| e.into_inner());
         if current.as_ref().is_none_or(|(w, _)| *w != what) {
             let shown = bar(total, "points");

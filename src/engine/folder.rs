@@ -1,18 +1,16 @@
-//! What every `sph run` shares, liquid and gas: the job, the run folder's
-//! files and their writing, and the collective stop.
+//! The run folder of a run, for every scheme: the job, the claim and
+//! restart rules, the frames series, the diagnostics rows and what an
+//! interrupted run keeps.
 
-use super::ranks::Reported;
-use super::signals;
+use crate::io::run_folder::{Claim, RunFolder};
+use crate::io::vtk;
+use crate::scene::is_gas_scene;
 use anyhow::{Context, bail};
-use sph::comm::Communicator;
-use sph::io::run_folder::{Claim, RunFolder};
-use sph::io::vtk;
-use sph::scene::is_gas_scene;
 use std::path::Path;
 
 /// What to run and where.
 #[derive(Clone, Copy)]
-pub(super) struct Job<'a> {
+pub struct Job<'a> {
     /// The scene's text (for the checkpoints and `scene.toml`).
     pub text: &'a str,
     /// The run's name.
@@ -29,7 +27,7 @@ pub(super) struct Job<'a> {
 
 /// Appends `row` to the CSV text `table` (whose first line is the header)
 /// unless a value of it is not finite: then the error names the column.
-pub(super) fn append_finite_row(table: &mut String, row: &str) -> anyhow::Result<()> {
+pub fn append_finite_row(table: &mut String, row: &str) -> anyhow::Result<()> {
     let header = table.lines().next().unwrap_or("");
     let bad =
         row.trim_end().split(',').zip(header.split(',')).find(|(v, _)| v.parse::<f64>().is_ok_and(|x| !x.is_finite()));
@@ -41,14 +39,14 @@ pub(super) fn append_finite_row(table: &mut String, row: &str) -> anyhow::Result
 }
 
 /// The diagnostics file of a run.
-pub(super) const DIAGNOSTICS: &str = "diagnostics.csv";
+pub const DIAGNOSTICS: &str = "diagnostics.csv";
 /// The ParaView series of a run's frames.
-pub(super) const SERIES: &str = "frames.pvd";
+pub const SERIES: &str = "frames.pvd";
 /// The checkpoint of a run.
-pub(super) const CHECKPOINT: &str = "checkpoint.bin";
+pub const CHECKPOINT: &str = "checkpoint.bin";
 
 /// Writes the VTU frame `stem.vtu` of time `t` and the series that lists it.
-pub(super) fn write_vtu_frame(
+pub fn write_vtu_frame(
     folder: &mut RunFolder,
     frames: &mut Vec<(f64, String)>,
     stem: &str,
@@ -64,18 +62,18 @@ pub(super) fn write_vtu_frame(
 
 /// Writes `frame` as `{stem}.hdf5` into the run folder, atomically.
 #[cfg(feature = "hdf5")]
-pub(super) fn write_hdf5_frame<const D: usize>(
+pub fn write_hdf5_frame<const D: usize>(
     folder: &mut RunFolder,
     stem: &str,
-    frame: &sph::io::hdf5::Frame<D>,
+    frame: &crate::io::hdf5::Frame<D>,
 ) -> anyhow::Result<()> {
     let path = folder.record(&[&format!("{stem}.hdf5")])?;
-    sph::io::hdf5::write(&path, frame).with_context(|| "cannot write the HDF5 frame")
+    crate::io::hdf5::write(&path, frame).with_context(|| "cannot write the HDF5 frame")
 }
 
 /// What an interrupted run in `dir` wrote up to the checkpoint's time `t0`:
 /// its diagnostics rows (appended to `diagnostics`) and its frames.
-pub(super) fn keep_written(dir: &Path, t0: f64, diagnostics: &mut String, frames: &mut Vec<(f64, String)>) {
+pub fn keep_written(dir: &Path, t0: f64, diagnostics: &mut String, frames: &mut Vec<(f64, String)>) {
     let keep = |t: f64| t <= t0 * (1.0 + 1e-12);
     if let Ok(old) = std::fs::read_to_string(dir.join(DIAGNOSTICS)) {
         for line in old.lines().skip(1) {
@@ -97,29 +95,12 @@ pub(super) fn keep_written(dir: &Path, t0: f64, diagnostics: &mut String, frames
     }
 }
 
-/// The imbalance of the ranks' costs past which they are rebalanced (SWIFT's 5%).
-pub(super) const REBALANCE_ABOVE: f64 = 1.05;
-
-/// A failed step: the first rank says why; the others end without a word.
-pub(super) fn stopped(comm: &dyn Communicator, why: String) -> anyhow::Error {
-    if comm.rank() == 0 { anyhow::anyhow!(why) } else { Reported.into() }
-}
-
-/// Whether a signal asked any rank to stop (collective).
-pub(super) fn stop_requested(comm: &dyn Communicator) -> bool {
-    let mut flag = [if signals::stop_requested() { 1.0 } else { 0.0 }];
-    if comm.size() > 1 {
-        comm.all_reduce_max_f64(&mut flag);
-    }
-    flag[0] > 0.0
-}
-
 /// Claims the run directory `dir` of a run labelled `label` whose scene is
 /// `text` (a directory holding a checkpoint is refused with the restart
 /// command as the way on), and empties it of an earlier run's files when
 /// overwriting. A run continued in its folder must be that folder's run: the
 /// same scene (its `scene.toml`), checked before anything there changes.
-pub(super) fn claim_run_folder(dir: &Path, label: &str, claim: Claim, text: &str) -> anyhow::Result<RunFolder> {
+pub fn claim_run_folder(dir: &Path, label: &str, claim: Claim, text: &str) -> anyhow::Result<RunFolder> {
     let checkpoint = dir.join(CHECKPOINT);
     if claim == Claim::Continue {
         same_run(dir, label, text)?;
@@ -137,7 +118,7 @@ pub(super) fn claim_run_folder(dir: &Path, label: &str, claim: Claim, text: &str
 /// its run: another scene (`label`, `text`) or another kind (a gas checkpoint
 /// copied into a liquid run's folder, or the reverse).
 fn same_run(dir: &Path, label: &str, text: &str) -> anyhow::Result<()> {
-    let Some(manifest) = sph::io::run_folder::read_manifest(dir)? else { return Ok(()) };
+    let Some(manifest) = crate::io::run_folder::read_manifest(dir)? else { return Ok(()) };
     let refuse = |what: String| {
         anyhow::anyhow!(
             "run directory {}: the checkpoint is of {what}; sph continues a checkpoint only in its own run's folder: give another --out",
@@ -151,7 +132,7 @@ fn same_run(dir: &Path, label: &str, text: &str) -> anyhow::Result<()> {
         )));
     }
     if manifest.files.contains("scene.toml")
-        && let Ok(kept) = sph::io::input::read_text(&dir.join("scene.toml"), "the run's scene.toml")
+        && let Ok(kept) = crate::io::input::read_text(&dir.join("scene.toml"), "the run's scene.toml")
         && kept != text
     {
         let kind = |t: &str| if is_gas_scene(t) { "gas" } else { "liquid" };
@@ -166,7 +147,7 @@ fn same_run(dir: &Path, label: &str, text: &str) -> anyhow::Result<()> {
 }
 
 /// A number with four significant digits, in plain or scientific notation.
-pub(super) fn significant(x: f64) -> String {
+pub fn significant(x: f64) -> String {
     if x != 0.0 && !(1e-3..1e5).contains(&x.abs()) {
         format!("{x:.3e}")
     } else {
