@@ -11,6 +11,7 @@ use sph::kernels::{Kernel, KernelKind, KernelVisitor};
 use sph::math::Vector;
 use sph::neighbours::{Method, NeighbourLists, NeighbourSearch};
 use sph::physics::density;
+use sph::run::bench::{RunArgs as RunBench, StepArgs as StepBench, median};
 use sph::setup::{DEFAULT_SEED, random_positions};
 use std::time::Instant;
 
@@ -240,8 +241,15 @@ pub fn run(bench: Bench) -> anyhow::Result<()> {
     let dim = match &bench {
         Bench::Neighbours(a) => a.points.dim,
         Bench::Density(a) => a.points.dim,
-        Bench::Step(a) => return step(a),
-        Bench::Run(a) => return bench_run(a),
+        Bench::Step(a) => {
+            let b = &a;
+            let args = StepBench { scene: b.scene.clone(), spacing: b.spacing, steps: b.steps, json: b.json };
+            return sph::run::bench::step(&args);
+        }
+        Bench::Run(a) => {
+            let args = RunBench { scene: a.scene.clone(), set: a.set.clone(), end_time: a.end_time, json: a.json };
+            return sph::run::bench::run(&args);
+        }
         Bench::Gravity(a) => return gravity(a),
     };
     match dim {
@@ -265,18 +273,6 @@ fn time_ms(f: impl FnOnce()) -> f64 {
     let start = Instant::now();
     f();
     start.elapsed().as_secs_f64() * 1e3
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n == 0 {
-        f64::NAN
-    } else if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
 }
 
 /// Random points in a box sized so that a ball of radius H = 1 holds
@@ -501,226 +497,5 @@ fn density_pass<const D: usize>(args: &DensityArgs) -> anyhow::Result<()> {
             pairs as f64 / ms / 1e3
         );
     }
-    Ok(())
-}
-
-fn step(args: &StepArgs) -> anyhow::Result<()> {
-    let (text, _) = sph::scene::load_text(&args.scene)?;
-    if sph::scene::is_gas_scene(&text) {
-        let set: Vec<String> = args.spacing.map(|dx| format!("particles.spacing={dx}")).into_iter().collect();
-        let (scene, _) = sph::scene::GasScene::load_with(&args.scene, &set).context("--spacing")?;
-        return gas_step(args, &scene);
-    }
-    let (scene, _) = sph::scene::Scene::load(&args.scene)?;
-    let scene = match args.spacing {
-        Some(dx) => scene.with_spacing(dx, &args.scene).context("--spacing")?,
-        None => scene,
-    };
-    match scene.dimension {
-        1 => step_in::<1>(args, &scene),
-        2 => step_in::<2>(args, &scene),
-        3 => step_in::<3>(args, &scene),
-        d => bail!("dimension {d}"),
-    }
-}
-
-fn step_in<const D: usize>(args: &StepArgs, scene: &sph::scene::Scene) -> anyhow::Result<()> {
-    use sph::simulation::Simulation;
-    let mut sim = Simulation::<D>::from_scene(scene)?;
-    let (fluid, walls) = (sim.fluid_count(), sim.wall_count());
-    // One step first: it builds the rates of the initial state.
-    sim.step(f64::INFINITY)?;
-    let bar = if args.json { indicatif::ProgressBar::hidden() } else { progress::bar(args.steps, "steps") };
-    let mut samples: Vec<[f64; 5]> = Vec::new();
-    for done in 0..args.steps {
-        if let Err(e) = signals::check(|| format!("after {done} of {} steps", args.steps)) {
-            bar.finish_and_clear();
-            return Err(e);
-        }
-        let before = sim.timings;
-        let start = Instant::now();
-        sim.step(f64::INFINITY)?;
-        let total = start.elapsed().as_secs_f64();
-        let t = sim.timings;
-        samples.push([
-            total,
-            t.search - before.search,
-            t.density - before.density,
-            t.forces - before.forces,
-            t.integrate - before.integrate,
-        ]);
-        bar.inc(1);
-    }
-    bar.finish_and_clear();
-    let column = |k: usize| median(samples.iter().map(|s| s[k] * 1e3).collect());
-    let (step_ms, search, density, forces, integrate) = (column(0), column(1), column(2), column(3), column(4));
-    let per_particle = step_ms * 1e3 / fluid.max(1) as f64;
-    let threads = rayon::current_num_threads();
-    let name = scene.name_or(&args.scene);
-    let error = sim.diagnostics().max_density_error;
-    if args.json {
-        let json = serde_json::json!({
-            "scene": name, "dim": D, "fluid_particles": fluid, "boundary_particles": walls, "threads": threads,
-            "steps": args.steps, "step_ms": step_ms, "us_per_particle_step": per_particle, "search_ms": search,
-            "density_ms": density, "forces_ms": forces, "integrate_ms": integrate,
-        });
-        println!("{json}");
-    } else {
-        println!(
-            "sph bench step {name}: {D}D, {fluid} fluid + {walls} wall particles, dx = {} m, H/dx = {}, {threads} threads, {} steps",
-            sim.model.spacing, scene.particles.support_ratio, args.steps
-        );
-        println!("step {step_ms:.3} ms (median), {per_particle:.4} µs per fluid particle-step");
-        println!(
-            "  search {search:.3} ms, density {density:.3} ms, forces {forces:.3} ms, integration {integrate:.3} ms (medians)"
-        );
-        println!("  max |ρ/ρ₀ − 1| after the steps: {error:.4}");
-    }
-    Ok(())
-}
-
-/// `sph bench step` of a gas scene: the median wall time of a step.
-fn gas_step(args: &StepArgs, scene: &sph::scene::GasScene) -> anyhow::Result<()> {
-    struct Visit<'a>(&'a StepArgs, &'a sph::scene::GasScene);
-    impl KernelVisitor for Visit<'_> {
-        type Output = anyhow::Result<()>;
-        fn visit<K: Kernel>(self, kernel: K) -> Self::Output {
-            match self.1.dimension {
-                1 => gas_step_in::<K, 1>(self.0, self.1, kernel),
-                2 => gas_step_in::<K, 2>(self.0, self.1, kernel),
-                3 => gas_step_in::<K, 3>(self.0, self.1, kernel),
-                d => bail!("dimension {d}"),
-            }
-        }
-    }
-    scene.particles.kernel.visit_sharing_muller(Visit(args, scene))
-}
-
-fn gas_step_in<K: Kernel, const D: usize>(
-    args: &StepArgs,
-    scene: &sph::scene::GasScene,
-    kernel: K,
-) -> anyhow::Result<()> {
-    let setup = Instant::now();
-    let mut sim = sph::gas::GasSimulation::<K, D>::from_scene(scene, kernel)?;
-    let setup_s = setup.elapsed().as_secs_f64();
-    let moving = sim.particles.fixed.iter().filter(|&&f| !f).count();
-    let bar = if args.json { indicatif::ProgressBar::hidden() } else { progress::bar(args.steps, "steps") };
-    let mut samples = Vec::new();
-    for done in 0..args.steps {
-        if let Err(e) = signals::check(|| format!("after {done} of {} steps", args.steps)) {
-            bar.finish_and_clear();
-            return Err(e);
-        }
-        let start = Instant::now();
-        sim.step(f64::INFINITY)?;
-        samples.push(start.elapsed().as_secs_f64() * 1e3);
-        bar.inc(1);
-    }
-    bar.finish_and_clear();
-    let step_ms = median(samples);
-    let per_particle = step_ms * 1e3 / moving.max(1) as f64;
-    let threads = rayon::current_num_threads();
-    let name = scene.name_or(&args.scene);
-    if args.json {
-        let json = serde_json::json!({
-            "scene": name, "dim": D, "particles": sim.particles.len(), "moving_particles": moving,
-            "threads": threads, "steps": args.steps, "step_ms": step_ms, "us_per_particle_step": per_particle,
-            "setup_s": setup_s,
-        });
-        println!("{json}");
-    } else {
-        println!(
-            "sph bench step {name}: {D}D gas, {moving} moving of {} particles, dx = {}, {} kernel, η = {}, {threads} threads, {} steps ({setup_s:.1} s set-up)",
-            sim.particles.len(),
-            scene.particles.spacing,
-            kernel.name(),
-            scene.particles.hfact,
-            args.steps
-        );
-        println!("step {step_ms:.3} ms (median), {per_particle:.4} µs per particle-step");
-    }
-    Ok(())
-}
-
-fn bench_run(args: &RunArgs) -> anyhow::Result<()> {
-    let (text, _) = sph::scene::load_text(&args.scene)?;
-    if sph::scene::is_gas_scene(&text) {
-        bail!(
-            "{} is a gas scene: `sph bench run` runs liquid scenes; time a gas with `sph bench step --scene {}`, or run it with `sph run {}` (summary.json has its timings)",
-            args.scene,
-            args.scene,
-            args.scene
-        );
-    }
-    let (scene, _) = sph::scene::Scene::load_with(&args.scene, &args.set)?;
-    if !args.json {
-        for w in &scene.warnings {
-            eprintln!("warning: {w}");
-        }
-    }
-    match scene.dimension {
-        1 => bench_run_in::<1>(args, &scene),
-        2 => bench_run_in::<2>(args, &scene),
-        3 => bench_run_in::<3>(args, &scene),
-        d => bail!("dimension {d}"),
-    }
-}
-
-fn bench_run_in<const D: usize>(args: &RunArgs, scene: &sph::scene::Scene) -> anyhow::Result<()> {
-    use sph::run::figures::{RunFigures, time_split};
-    use sph::simulation::Simulation;
-    let end_time = args.end_time.unwrap_or(scene.end_time);
-    let setup = Instant::now();
-    let mut sim = Simulation::<D>::from_scene(scene)?;
-    let setup_s = setup.elapsed().as_secs_f64();
-    let name = scene.name_or(&args.scene).to_string();
-    if !args.json {
-        println!(
-            "sph bench run {name}: {D}D, {} solver, {} fluid + {} wall particles, dx = {} m, to t = {end_time} s, {} threads",
-            sim.model.solver,
-            sim.fluid_count(),
-            sim.wall_count(),
-            sim.model.spacing,
-            rayon::current_num_threads()
-        );
-    }
-    let bar = if args.json {
-        indicatif::ProgressBar::hidden()
-    } else {
-        progress::bar((end_time * 1e6).round() as u64, "µs simulated")
-    };
-    let start = Instant::now();
-    while sim.time < end_time * (1.0 - 1e-12) {
-        if let Err(e) = sim.step(end_time) {
-            bar.finish_and_clear();
-            bail!("the run stopped: {e}");
-        }
-        bar.set_position((sim.time * 1e6).round() as u64);
-        if super::signals::stop_requested() {
-            bar.finish_and_clear();
-            bail!("interrupted at t = {} s, step {}", sim.time, sim.step);
-        }
-    }
-    let wall_s = start.elapsed().as_secs_f64();
-    bar.finish_and_clear();
-    let figures = RunFigures::of(&name, &sim, sim.step, sim.time, (wall_s, setup_s), 1);
-    if args.json {
-        println!("{}", figures.json());
-        return Ok(());
-    }
-    let (f, s) = (&figures.shared, &figures);
-    println!(
-        "{} steps to t = {:.6} s in {:.2} s ({:.2} s set-up), mean dt {:.3e} s, {:.3} µs per fluid particle-step",
-        f.steps, f.sim_time, f.wall_s, f.setup_s, f.mean_dt, f.us_per_particle_step
-    );
-    println!("time: {}", time_split(&sim.timings, sim.model.solver.is_incompressible()));
-    if sim.model.solver.is_incompressible() {
-        println!(
-            "iterations per step: {:.2} density solve, {:.2} divergence solve; {} solves stopped at max_iterations",
-            s.mean_pressure_iterations, s.mean_divergence_iterations, sim.solve_stats.unconverged
-        );
-    }
-    println!("density error at the end: max {:.3e}, mean {:.3e}", s.max_density_error, s.mean_density_error);
     Ok(())
 }

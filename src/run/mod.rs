@@ -3,6 +3,7 @@
 //! with the records of its family: [`liquid`] (WCSPH and the incompressible
 //! solvers) or [`gas`].
 
+pub mod bench;
 pub mod body_log;
 pub mod figures;
 pub mod gas;

@@ -18,12 +18,14 @@ const LAYERS: &[&[&str]] = &[
     &["io", "plot", "geometry", "setup", "neighbours", "gravity", "physics", "surface", "integrate"],
     // 3: configuration (scene files parsed and checked)
     &["scene"],
-    // 4: the split over ranks
-    &["decomposition"],
+    // 4: the split over ranks, and the engine every scheme runs in
+    &["decomposition", "engine"],
     // 5: the schemes
     &["simulation", "gas"],
     // 6: experiments built on the library
     &["studies"],
+    // 7: a scene run by the engine with its family's records (`sph run`)
+    &["run"],
 ];
 
 fn layer_of(module: &str) -> Option<usize> {

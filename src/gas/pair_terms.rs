@@ -1,0 +1,170 @@
+//! The pair terms of one rate evaluation of the gas: the velocity
+//! gradients (∇·v, |∇×v|), the adaptive-softening term of self-gravity, and
+//! each particle's acceleration, energy rate and switch rate summed over
+//! its neighbours (the equations of the module above).
+
+use super::{GasSettings, Rate, balsara1995, morris_monaghan1997, price2008};
+use crate::domain::Domain;
+use crate::kernels::{Kernel, ScaledKernel};
+use crate::math::Vector;
+use crate::neighbours::NeighbourLists;
+
+/// The thermal variable a rate evaluation is given.
+#[derive(Clone, Copy)]
+pub(super) enum Thermal {
+    /// Specific internal energies `u`.
+    Energy,
+    /// Entropy functions `A`, turned into `u` at the new densities.
+    Entropy,
+}
+
+/// The pair loops of one evaluation.
+pub(super) struct Pass<'a, K: Kernel, const D: usize> {
+    /// Each particle's kernel, at its `H = 2h`.
+    pub(super) w: &'a [ScaledKernel<K, D>],
+    pub(super) domain: &'a Domain<D>,
+    pub(super) settings: &'a GasSettings,
+    pub(super) lists: &'a NeighbourLists,
+    pub(super) x: &'a [Vector<D>],
+    pub(super) v: &'a [Vector<D>],
+    pub(super) u: &'a [f64],
+    pub(super) alpha: &'a [f64],
+    pub(super) m: &'a [f64],
+    pub(super) h: &'a [f64],
+    pub(super) rho: &'a [f64],
+    pub(super) omega: &'a [f64],
+    pub(super) pressure: &'a [f64],
+    pub(super) sound: &'a [f64],
+    /// `∇·v` of every particle (for the rates, after the gradients).
+    pub(super) divergence: &'a [f64],
+    /// `|∇×v|` of every particle.
+    pub(super) curl: &'a [f64],
+    /// `ζ_i/Ω_i` of every particle, the adaptive-softening term (with self-gravity).
+    pub(super) zeta: &'a [f64],
+    /// `G` (0: no self-gravity).
+    pub(super) constant: f64,
+}
+
+impl<K: Kernel, const D: usize> Pass<'_, K, D> {
+    /// `(∇·v_i, |∇×v_i|)`, from the neighbours within `H_i`.
+    pub(super) fn velocity_gradients(&self, i: usize) -> (f64, f64) {
+        let (mut div, mut curl) = (0.0, [0.0f64; 3]);
+        let w = &self.w[i];
+        for &j in self.lists.neighbours(i) {
+            let j = j as usize;
+            let r_ij = self.domain.separation(self.x[i], self.x[j]);
+            let r = r_ij.norm();
+            if r >= w.support_radius() || r == 0.0 {
+                continue;
+            }
+            let grad = r_ij * (w.dw_dr(r) / r);
+            let v_ij = self.v[i] - self.v[j];
+            div -= self.m[j] * v_ij.dot(grad);
+            let c = cross(v_ij, grad);
+            for k in 0..3 {
+                curl[k] -= self.m[j] * c[k];
+            }
+        }
+        let scale = 1.0 / (self.omega[i] * self.rho[i]);
+        (div * scale, (curl[0] * curl[0] + curl[1] * curl[1] + curl[2] * curl[2]).sqrt() * scale)
+    }
+
+    /// `ζ_i/Ω_i` of Price & Monaghan (2007): `ζ_i = (∂h_i/∂ρ_i) Σ_j m_j
+    /// ∂φ(r_ij, h_i)/∂h_i`, over the neighbours within `H_i` and the particle
+    /// itself, with `∂h/∂ρ = −h/(Dρ)` (the product is the same in `h` or `H`).
+    pub(super) fn softening_gradient(&self, i: usize, softening: &crate::gravity::Softening) -> f64 {
+        let support = self.w[i].support_radius();
+        let mut sum = self.m[i] * softening.potential_by_support(0.0, support);
+        for &j in self.lists.neighbours(i) {
+            let j = j as usize;
+            let r = self.domain.separation(self.x[i], self.x[j]).norm();
+            if j != i && r < support {
+                sum += self.m[j] * softening.potential_by_support(r, support);
+            }
+        }
+        -support / (D as f64 * self.rho[i]) * sum / self.omega[i]
+    }
+
+    /// The rates of moving particle `i`.
+    pub(super) fn rates(&self, i: usize) -> Rate<D> {
+        let s = self.settings;
+        let (x_i, v_i, h_i, rho_i) = (self.x[i], self.v[i], self.h[i], self.rho[i]);
+        let own = self.pressure[i] / (self.omega[i] * rho_i * rho_i);
+        let limiter = |k: usize| {
+            if s.balsara {
+                balsara1995::limiter(self.divergence[k], self.curl[k], self.sound[k], self.h[k])
+            } else {
+                1.0
+            }
+        };
+        let f_i_limiter = limiter(i);
+        let (mut a, mut du, mut heating, mut signal) = (Vector::<D>::zeros(), 0.0, 0.0, self.sound[i]);
+        for &j in self.lists.neighbours(i) {
+            let j = j as usize;
+            let r_ij = self.domain.separation(x_i, self.x[j]);
+            let r = r_ij.norm();
+            if r == 0.0 {
+                continue;
+            }
+            let unit = r_ij / r;
+            // dW/dr is zero beyond each kernel's support.
+            let (f_i, f_j) = (self.w[i].dw_dr(r), self.w[j].dw_dr(r));
+            let v_ij = v_i - self.v[j];
+            let w = v_ij.dot(unit);
+            let m_j = self.m[j];
+            let other = self.pressure[j] / (self.omega[j] * self.rho[j] * self.rho[j]);
+            let mut radial = -m_j * (own * f_i + other * f_j);
+            du += own * m_j * w * f_i;
+            let f_mean = 0.5 * (f_i + f_j);
+            let rho_mean = 0.5 * (rho_i + self.rho[j]);
+            let c_mean = 0.5 * (self.sound[i] + self.sound[j]);
+            signal = signal.max(self.sound[i] + self.sound[j] - 3.0 * w.min(0.0));
+            if w < 0.0 {
+                let h_mean = 0.5 * (h_i + self.h[j]);
+                let mu = h_mean * v_ij.dot(r_ij) / (r * r + 0.01 * h_mean * h_mean);
+                let alpha = 0.5 * (self.alpha[i] + self.alpha[j]) * 0.5 * (f_i_limiter + limiter(j));
+                let pi = (-alpha * c_mean * mu + 2.0 * alpha * mu * mu) / rho_mean;
+                radial -= m_j * pi * f_mean;
+                heating += 0.5 * m_j * pi * w * f_mean;
+            }
+            if self.constant > 0.0 {
+                // The adaptive softening's pull (Price & Monaghan 2007, eq. 35).
+                radial -= 0.5 * self.constant * m_j * (self.zeta[i] * f_i + self.zeta[j] * f_j);
+            }
+            if s.conductivity > 0.0 {
+                let f_bar = 0.5 * (f_i / self.omega[i] + f_j / self.omega[j]);
+                // Under self-gravity the pressure gradient holds the gas up:
+                // a pressure-driven signal would drain the heat of a star.
+                let vsig = if self.constant > 0.0 {
+                    price2008::flow_signal_speed(w)
+                } else {
+                    price2008::signal_speed(self.pressure[i], self.pressure[j], rho_mean)
+                };
+                heating += m_j * price2008::energy_rate(s.conductivity, vsig, self.u[i], self.u[j], f_bar, rho_mean);
+            }
+            a += unit * radial;
+        }
+        let alpha_rate = if s.switch {
+            morris_monaghan1997::alpha_rate(
+                self.alpha[i],
+                s.alpha_min,
+                s.alpha_max,
+                self.divergence[i],
+                h_i,
+                self.sound[i],
+            )
+        } else {
+            0.0
+        };
+        Rate { acceleration: a, energy: du + heating, heating, alpha: alpha_rate, signal }
+    }
+}
+
+/// `a × b` for `D ≤ 3` (in 2D the `z` component, in 1D zero), as three components.
+fn cross<const D: usize>(a: Vector<D>, b: Vector<D>) -> [f64; 3] {
+    match D {
+        2 => [0.0, 0.0, a[0] * b[1] - a[1] * b[0]],
+        3 => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]],
+        _ => [0.0; 3],
+    }
+}
