@@ -1,10 +1,15 @@
-//! The registry of per-particle fields: one list of a particle set's arrays
-//! that permuting, packing for another rank and unpacking walk, so a field
-//! added to a solver is added in one place and travels everywhere.
+//! The registry of per-particle fields: one list of a particle set's named
+//! arrays that permuting, packing for another rank (migration and ghosts),
+//! unpacking, checkpoints and frames walk, so a field added to a solver is
+//! one entry and travels everywhere its roles say.
 //!
-//! A particle set implements [`PerParticle`] by listing its arrays; then
-//! [`select`] keeps and reorders particles, [`pack`] writes chosen particles
-//! as one message and [`unpack`] appends a message's particles.
+//! A particle set implements [`PerParticle`] by listing its arrays, each an
+//! [`Entry`]: a name, its [`Roles`] and the array. Every entry is reordered
+//! with its particles ([`select`]) and travels with them to other ranks, as
+//! an owned particle or a ghost ([`pack`], [`unpack`]); an entry with
+//! [`Roles::checkpoint`] is written to checkpoints under its name
+//! ([`checkpoint_fields`]) and read back from them ([`restore_fields`]), and
+//! one with [`Roles::frames`] is written to every frame under its name.
 
 use crate::comm::wire::{Wire, decode, encode};
 use crate::math::Vector;
@@ -55,12 +60,57 @@ impl<const D: usize> FieldMut<'_, D> {
     }
 }
 
-/// A particle set as a list of equally long arrays.
+/// What a registered array is written to, beyond travelling with its
+/// particle (which every registered array does).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Roles {
+    /// Written to checkpoints (a restart reads it back).
+    pub checkpoint: bool,
+    /// Written to the frames.
+    pub frames: bool,
+}
+
+impl Roles {
+    /// Travels with its particle only: per-step values a step rebuilds.
+    pub const TRAVELS: Roles = Roles { checkpoint: false, frames: false };
+    /// Checkpointed: the state a restart continues from.
+    pub const STATE: Roles = Roles { checkpoint: true, frames: false };
+    /// Checkpointed and written to the frames.
+    pub const SHOWN: Roles = Roles { checkpoint: true, frames: true };
+    /// Written to the frames, not checkpointed (rebuilt by a restart).
+    pub const FRAMES: Roles = Roles { checkpoint: false, frames: true };
+}
+
+/// One registered array: its name in checkpoints and frames, its roles, and
+/// the array.
+pub struct Entry<F> {
+    /// The name (checkpoint field, frame array, CSV column).
+    pub name: &'static str,
+    /// What it is written to.
+    pub roles: Roles,
+    /// The array.
+    pub field: F,
+}
+
+/// An entry of the registry.
+pub fn entry<F>(name: &'static str, roles: Roles, field: F) -> Entry<F> {
+    Entry { name, roles, field }
+}
+
+/// A particle set as a list of equally long named arrays.
 pub trait PerParticle<const D: usize> {
     /// Every per-particle array, in a fixed order.
-    fn fields(&self) -> Vec<Field<'_, D>>;
+    fn registry(&self) -> Vec<Entry<Field<'_, D>>>;
     /// The same arrays, to change, in the same order.
-    fn fields_mut(&mut self) -> Vec<FieldMut<'_, D>>;
+    fn registry_mut(&mut self) -> Vec<Entry<FieldMut<'_, D>>>;
+    /// The arrays of the registry, in its order.
+    fn fields(&self) -> Vec<Field<'_, D>> {
+        self.registry().into_iter().map(|e| e.field).collect()
+    }
+    /// The arrays of the registry, to change, in its order.
+    fn fields_mut(&mut self) -> Vec<FieldMut<'_, D>> {
+        self.registry_mut().into_iter().map(|e| e.field).collect()
+    }
     /// The positions.
     fn positions(&self) -> &[Vector<D>];
     /// The stable ids.
@@ -212,6 +262,49 @@ pub fn record_bytes<const D: usize>(set: &impl PerParticle<D>) -> usize {
         .sum()
 }
 
+/// The checkpointed vector and scalar arrays of `set`, by name, in the
+/// registry's order (vectors flattened, `D` values a particle); ids and flags
+/// are the checkpoint's own columns.
+pub fn checkpoint_fields<const D: usize>(set: &impl PerParticle<D>) -> Vec<(String, Vec<f64>)> {
+    set.registry()
+        .into_iter()
+        .filter(|e| e.roles.checkpoint)
+        .filter_map(|e| match e.field {
+            Field::Vector(v) => Some((e.name.to_string(), v.iter().flat_map(|x| x.0).collect())),
+            Field::Scalar(v) => Some((e.name.to_string(), v.clone())),
+            Field::Integer(_) | Field::Flag(_) => None,
+        })
+        .collect()
+}
+
+/// The names of the checkpointed vector and scalar arrays of `set`, each
+/// with its values per particle (`D` or 1).
+pub fn checkpoint_names<const D: usize>(set: &impl PerParticle<D>) -> Vec<(&'static str, usize)> {
+    set.registry()
+        .into_iter()
+        .filter(|e| e.roles.checkpoint)
+        .filter_map(|e| match e.field {
+            Field::Vector(_) => Some((e.name, D)),
+            Field::Scalar(_) => Some((e.name, 1)),
+            Field::Integer(_) | Field::Flag(_) => None,
+        })
+        .collect()
+}
+
+/// Sets every checkpointed vector and scalar array of `set` from `stored`,
+/// the values a checkpoint holds under the array's name (`None`: left as
+/// it is); the caller has checked the lengths.
+pub fn restore_fields<'s, const D: usize>(set: &mut impl PerParticle<D>, stored: impl Fn(&str) -> Option<&'s [f64]>) {
+    for e in set.registry_mut().into_iter().filter(|e| e.roles.checkpoint) {
+        let Some(values) = stored(e.name) else { continue };
+        match e.field {
+            FieldMut::Vector(v) => *v = values.chunks_exact(D).map(|c| Vector::from_fn(|k| c[k])).collect(),
+            FieldMut::Scalar(v) => *v = values.to_vec(),
+            FieldMut::Integer(_) | FieldMut::Flag(_) => {}
+        }
+    }
+}
+
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
@@ -226,20 +319,20 @@ pub(crate) mod tests {
     }
 
     impl<const D: usize> PerParticle<D> for Points<D> {
-        fn fields(&self) -> Vec<Field<'_, D>> {
+        fn registry(&self) -> Vec<Entry<Field<'_, D>>> {
             vec![
-                Field::Vector(&self.position),
-                Field::Integer(&self.id),
-                Field::Scalar(&self.value),
-                Field::Flag(&self.flag),
+                entry("position", Roles::SHOWN, Field::Vector(&self.position)),
+                entry("id", Roles::SHOWN, Field::Integer(&self.id)),
+                entry("value", Roles::SHOWN, Field::Scalar(&self.value)),
+                entry("flag", Roles::TRAVELS, Field::Flag(&self.flag)),
             ]
         }
-        fn fields_mut(&mut self) -> Vec<FieldMut<'_, D>> {
+        fn registry_mut(&mut self) -> Vec<Entry<FieldMut<'_, D>>> {
             vec![
-                FieldMut::Vector(&mut self.position),
-                FieldMut::Integer(&mut self.id),
-                FieldMut::Scalar(&mut self.value),
-                FieldMut::Flag(&mut self.flag),
+                entry("position", Roles::SHOWN, FieldMut::Vector(&mut self.position)),
+                entry("id", Roles::SHOWN, FieldMut::Integer(&mut self.id)),
+                entry("value", Roles::SHOWN, FieldMut::Scalar(&mut self.value)),
+                entry("flag", Roles::TRAVELS, FieldMut::Flag(&mut self.flag)),
             ]
         }
         fn positions(&self) -> &[Vector<D>] {
@@ -261,6 +354,23 @@ pub(crate) mod tests {
                 flag: (0..n).map(|i| i % 3 == 0).collect(),
             }
         }
+    }
+
+    #[test]
+    fn checkpointed_fields_come_back_by_name() {
+        let a = Points::<2>::new(vec![Vector([0.5, 1.5]), Vector([2.5, 3.5])]);
+        let stored = checkpoint_fields(&a);
+        // Ids are the checkpoint's own column; the flag only travels.
+        let names: Vec<&str> = stored.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(names, ["position", "value"]);
+        assert_eq!(stored[0].1, [0.5, 1.5, 2.5, 3.5]);
+        assert_eq!(checkpoint_names(&a), [("position", 2), ("value", 1)]);
+        let mut b = Points::<2>::new(vec![Vector::zeros(); 2]);
+        b.value = vec![9.0; 2];
+        b.flag = vec![true; 2];
+        restore_fields(&mut b, |name| stored.iter().find(|(n, _)| n == name).map(|(_, v)| v.as_slice()));
+        assert_eq!((&b.position, &b.value), (&a.position, &a.value));
+        assert_eq!(b.flag, [true; 2], "a field without the checkpoint role is left as it is");
     }
 
     #[test]

@@ -17,7 +17,7 @@ use crate::comm::OneRank;
 use crate::decomposition::link::{Ghosted, Link};
 use crate::decomposition::{KeyGrid, particle_costs};
 use crate::engine::{REBALANCE_ABOVE, Scheme};
-use crate::fields::{Field, FieldMut, PerParticle};
+use crate::fields::{Entry, Field, FieldMut, PerParticle, Roles, entry};
 use crate::io::checkpoint::RunState;
 use crate::kernels::Kernel;
 use crate::math::Vector;
@@ -125,50 +125,52 @@ impl<C: Communicator, K: Kernel, const D: usize> GasRanks<K, D> for Link<'_, C, 
     }
 }
 
-/// Every per-particle array of a gas: what reordering permutes and what
-/// travels with a particle to another rank.
+/// Every per-particle array of a gas: what reordering permutes, what
+/// travels with a particle to another rank, and, by their roles, what
+/// checkpoints and frames hold (the predicted values, the curl and the
+/// potentials are rebuilt by the step that reads them).
 macro_rules! gas_fields {
     ($gas:expr, $field:ident, $($r:tt)*) => {{
         let g = $($r)* *$gas;
         let p = $($r)* g.particles;
         let mut fields = vec![
-            $field::Vector($($r)* p.position),
-            $field::Vector($($r)* p.velocity),
-            $field::Vector($($r)* g.rates.acceleration),
-            $field::Vector($($r)* g.predicted.velocity),
-            $field::Scalar($($r)* p.mass),
-            $field::Scalar($($r)* p.internal_energy),
-            $field::Scalar($($r)* p.smoothing_length),
-            $field::Scalar($($r)* g.density),
-            $field::Scalar($($r)* g.omega),
-            $field::Scalar($($r)* g.pressure),
-            $field::Scalar($($r)* g.sound_speed),
-            $field::Scalar($($r)* g.alpha),
-            $field::Scalar($($r)* g.divergence),
-            $field::Scalar($($r)* g.curl),
-            $field::Scalar($($r)* g.potential),
-            $field::Scalar($($r)* g.rates.energy),
-            $field::Scalar($($r)* g.rates.heating),
-            $field::Scalar($($r)* g.rates.alpha),
-            $field::Scalar($($r)* g.rates.signal),
-            $field::Scalar($($r)* g.predicted.thermal),
-            $field::Scalar($($r)* g.predicted.alpha),
-            $field::Integer($($r)* p.id),
-            $field::Flag($($r)* p.fixed),
+            entry("position", Roles::STATE, $field::Vector($($r)* p.position)),
+            entry("velocity", Roles::SHOWN, $field::Vector($($r)* p.velocity)),
+            entry("acceleration", Roles::STATE, $field::Vector($($r)* g.rates.acceleration)),
+            entry("predicted_velocity", Roles::TRAVELS, $field::Vector($($r)* g.predicted.velocity)),
+            entry("mass", Roles::SHOWN, $field::Scalar($($r)* p.mass)),
+            entry("internal_energy", Roles::SHOWN, $field::Scalar($($r)* p.internal_energy)),
+            entry("smoothing_length", Roles::SHOWN, $field::Scalar($($r)* p.smoothing_length)),
+            entry("alpha", Roles::SHOWN, $field::Scalar($($r)* g.alpha)),
+            entry("density", Roles::SHOWN, $field::Scalar($($r)* g.density)),
+            entry("omega", Roles::STATE, $field::Scalar($($r)* g.omega)),
+            entry("pressure", Roles::SHOWN, $field::Scalar($($r)* g.pressure)),
+            entry("sound_speed", Roles::STATE, $field::Scalar($($r)* g.sound_speed)),
+            entry("divergence", Roles::STATE, $field::Scalar($($r)* g.divergence)),
+            entry("curl", Roles::TRAVELS, $field::Scalar($($r)* g.curl)),
+            entry("potential", Roles::TRAVELS, $field::Scalar($($r)* g.potential)),
+            entry("energy_rate", Roles::STATE, $field::Scalar($($r)* g.rates.energy)),
+            entry("heating_rate", Roles::STATE, $field::Scalar($($r)* g.rates.heating)),
+            entry("alpha_rate", Roles::STATE, $field::Scalar($($r)* g.rates.alpha)),
+            entry("signal_speed", Roles::STATE, $field::Scalar($($r)* g.rates.signal)),
+            entry("predicted_thermal", Roles::TRAVELS, $field::Scalar($($r)* g.predicted.thermal)),
+            entry("predicted_alpha", Roles::TRAVELS, $field::Scalar($($r)* g.predicted.alpha)),
+            entry("id", Roles::SHOWN, $field::Integer($($r)* p.id)),
+            entry("fixed", Roles::FRAMES, $field::Flag($($r)* p.fixed)),
         ];
         if g.settings.entropy {
-            fields.push($field::Scalar($($r)* g.entropy));
+            fields.push(entry("entropy", Roles::STATE, $field::Scalar($($r)* g.entropy)));
         }
         fields
     }};
 }
 
 impl<K: Kernel, const D: usize> PerParticle<D> for GasSimulation<K, D> {
-    fn fields(&self) -> Vec<Field<'_, D>> {
+    fn registry(&self) -> Vec<Entry<Field<'_, D>>> {
         gas_fields!(self, Field, &)
     }
 
-    fn fields_mut(&mut self) -> Vec<FieldMut<'_, D>> {
+    fn registry_mut(&mut self) -> Vec<Entry<FieldMut<'_, D>>> {
         gas_fields!(self, FieldMut, &mut)
     }
 

@@ -1,71 +1,19 @@
 //! A gas simulation as a [`RunState`] for checkpoints, and back: every field
-//! the next step reads, so that a restart continues with the same bits.
+//! the next step reads (the registry's checkpointed ones, by name), so that a
+//! restart continues with the same bits.
 
-use super::{GasError, GasSimulation, Rates};
+use super::{GasError, GasSimulation};
+use crate::fields::{checkpoint_fields, checkpoint_names, restore_fields};
 use crate::io::checkpoint::RunState;
 use crate::kernels::Kernel;
-use crate::math::Vector;
 use crate::scene::GasScene;
-
-fn flatten<const D: usize>(v: impl Iterator<Item = Vector<D>>) -> Vec<f64> {
-    v.flat_map(|x| x.0).collect()
-}
-
-fn unflatten<const D: usize>(v: &[f64]) -> Vec<Vector<D>> {
-    v.chunks_exact(D).map(|c| Vector::from_fn(|k| c[k])).collect()
-}
-
-/// The vector fields of a gas checkpoint.
-const VECTORS: [&str; 3] = ["position", "velocity", "acceleration"];
-/// The scalar fields of a gas checkpoint.
-const SCALARS: [&str; 13] = [
-    "mass",
-    "internal_energy",
-    "smoothing_length",
-    "alpha",
-    "density",
-    "omega",
-    "pressure",
-    "sound_speed",
-    "divergence",
-    "energy_rate",
-    "heating_rate",
-    "alpha_rate",
-    "signal_speed",
-];
 
 impl<K: Kernel, const D: usize> GasSimulation<K, D> {
     /// The complete state, with the scene's text, the next frame number and
     /// the end time the run was asked to reach.
     pub fn to_state(&self, scene: &str, next_frame: u64, end_time: f64, dt: f64) -> RunState {
         let p = &self.particles;
-        let r = &self.rates;
-        let vectors = [
-            flatten(p.position.iter().copied()),
-            flatten(p.velocity.iter().copied()),
-            flatten(r.acceleration.iter().copied()),
-        ];
-        let scalars = [
-            p.mass.clone(),
-            p.internal_energy.clone(),
-            p.smoothing_length.clone(),
-            self.alpha.clone(),
-            self.density.clone(),
-            self.omega.clone(),
-            self.pressure.clone(),
-            self.sound_speed.clone(),
-            self.divergence.clone(),
-            r.energy.clone(),
-            r.heating.clone(),
-            r.alpha.clone(),
-            r.signal.clone(),
-        ];
-        let mut fields: Vec<(String, Vec<f64>)> =
-            VECTORS.iter().zip(vectors).map(|(name, v)| (name.to_string(), v)).collect();
-        fields.extend(SCALARS.iter().zip(scalars).map(|(name, v)| (name.to_string(), v)));
-        if self.settings.entropy {
-            fields.push(("entropy".to_string(), self.entropy.clone()));
-        }
+        let fields = checkpoint_fields(self);
         RunState {
             dimension: D,
             scene: scene.to_string(),
@@ -93,8 +41,8 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
         }
         let mut sim = Self::from_scene(scene, kernel)?;
         let n = sim.particles.len();
-        let entropy = sim.settings.entropy.then_some("entropy");
-        let known = |name: &str| VECTORS.iter().chain(SCALARS.iter()).chain(entropy.iter()).any(|k| *k == name);
+        let stored = checkpoint_names(&sim);
+        let known = |name: &str| stored.iter().any(|(k, _)| *k == name);
         if let Some((name, _)) = state.fields.iter().find(|(name, _)| !known(name)) {
             return Err(bad(format!("it has a field `{name}` that a run of this scene does not write")));
         }
@@ -115,6 +63,10 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
             }
             Ok(values)
         };
+        // Every checkpointed array of the registry, one finite value per particle and component.
+        for &(name, components) in &stored {
+            field(name, components)?;
+        }
         for name in ["mass", "density", "smoothing_length", "omega"] {
             if let Some(k) = field(name, 1)?.iter().position(|&v| v <= 0.0) {
                 return Err(bad(format!("`{name}` of particle {k} is not positive")));
@@ -123,40 +75,17 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
         if !(state.time.is_finite() && state.time >= 0.0) {
             return Err(bad(format!("the time {}", state.time)));
         }
-        let p = &mut sim.particles;
-        p.position = unflatten(field("position", D)?);
+        restore_fields(&mut sim, |name| state.field(name));
+        sim.particles.fixed = state.wall.clone();
         // A run's particles may leave the box along open axes (an expanding
         // envelope); along periodic ones they are always inside it.
+        let p = &sim.particles;
         let outside = p.position.iter().enumerate().find_map(|(k, &x)| Some((k, sim.domain.periodic_axis_outside(x)?)));
         if let Some((k, axis)) = outside {
             let (x, min, max) = (p.position[k][axis], sim.domain.min()[axis], sim.domain.max()[axis]);
             return Err(bad(format!(
                 "particle {k} is outside the periodic box along axis {axis}: {x} not in [{min}, {max})"
             )));
-        }
-        p.velocity = unflatten(field("velocity", D)?);
-        p.mass = field("mass", 1)?.to_vec();
-        p.internal_energy = field("internal_energy", 1)?.to_vec();
-        p.smoothing_length = field("smoothing_length", 1)?.to_vec();
-        p.fixed = state.wall.clone();
-        sim.alpha = field("alpha", 1)?.to_vec();
-        sim.density = field("density", 1)?.to_vec();
-        sim.omega = field("omega", 1)?.to_vec();
-        sim.pressure = field("pressure", 1)?.to_vec();
-        sim.sound_speed = field("sound_speed", 1)?.to_vec();
-        sim.divergence = field("divergence", 1)?.to_vec();
-        let acceleration: Vec<Vector<D>> = unflatten(field("acceleration", D)?);
-        let (energy, heating) = (field("energy_rate", 1)?, field("heating_rate", 1)?);
-        let (alpha, signal) = (field("alpha_rate", 1)?, field("signal_speed", 1)?);
-        sim.rates = Rates {
-            acceleration,
-            energy: energy.to_vec(),
-            heating: heating.to_vec(),
-            alpha: alpha.to_vec(),
-            signal: signal.to_vec(),
-        };
-        if sim.settings.entropy {
-            sim.entropy = field("entropy", 1)?.to_vec();
         }
         sim.time = state.time;
         sim.steps = state.step;

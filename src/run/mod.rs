@@ -6,10 +6,9 @@
 pub mod bench;
 pub mod body_log;
 pub mod figures;
+mod frame_fields;
 pub mod gas;
-mod gas_summary;
 pub mod liquid;
-mod liquid_summary;
 pub mod probe_log;
 pub mod time_series;
 

@@ -32,7 +32,7 @@ mod state;
 
 use crate::comm::par_exact_sum;
 use crate::domain::Domain;
-use crate::fields::{Field, FieldMut, PerParticle};
+use crate::fields::{Entry, Field, FieldMut, PerParticle, Roles, entry};
 use crate::integrate::{TimeStep, kicks};
 use crate::kernels::KernelKind;
 use crate::math::Vector;
@@ -812,35 +812,39 @@ impl<const D: usize> Simulation<D> {
 /// The per-particle arrays of a simulation, once, for both borrows.
 macro_rules! simulation_fields {
     ($sim:expr, $field:ident, $($r:tt)*) => {{
+        // The incompressible solvers' warm starts are their state; WCSPH's are unused.
+        let warm = if $sim.model.solver.is_incompressible() { Roles::STATE } else { Roles::TRAVELS };
         let p = $($r)* $sim.particles;
         vec![
-            $field::Vector($($r)* p.position),
-            $field::Vector($($r)* p.velocity),
-            $field::Vector($($r)* $sim.acceleration),
-            $field::Vector($($r)* $sim.xsph),
-            $field::Vector($($r)* $sim.concentration_gradient),
-            $field::Vector($($r)* $sim.wall_normal),
-            $field::Scalar($($r)* p.mass),
-            $field::Scalar($($r)* p.density),
-            $field::Scalar($($r)* p.pressure),
-            $field::Scalar($($r)* $sim.density_rate),
-            $field::Scalar($($r)* $sim.wall_depth),
-            $field::Scalar($($r)* $sim.pressure_stiffness),
-            $field::Scalar($($r)* $sim.divergence_stiffness),
-            $field::Integer($($r)* p.id),
-            $field::Flag($($r)* $sim.wall),
+            entry("position", Roles::STATE, $field::Vector($($r)* p.position)),
+            entry("velocity", Roles::SHOWN, $field::Vector($($r)* p.velocity)),
+            entry("acceleration", Roles::SHOWN, $field::Vector($($r)* $sim.acceleration)),
+            entry("xsph", Roles::STATE, $field::Vector($($r)* $sim.xsph)),
+            entry("concentration_gradient", Roles::STATE, $field::Vector($($r)* $sim.concentration_gradient)),
+            entry("wall_normal", Roles::TRAVELS, $field::Vector($($r)* $sim.wall_normal)),
+            entry("mass", Roles::SHOWN, $field::Scalar($($r)* p.mass)),
+            entry("density", Roles::SHOWN, $field::Scalar($($r)* p.density)),
+            entry("pressure", Roles::SHOWN, $field::Scalar($($r)* p.pressure)),
+            entry("density_rate", Roles::STATE, $field::Scalar($($r)* $sim.density_rate)),
+            entry("wall_depth", Roles::TRAVELS, $field::Scalar($($r)* $sim.wall_depth)),
+            entry("pressure_stiffness", warm, $field::Scalar($($r)* $sim.pressure_stiffness)),
+            entry("divergence_stiffness", warm, $field::Scalar($($r)* $sim.divergence_stiffness)),
+            entry("id", Roles::SHOWN, $field::Integer($($r)* p.id)),
+            entry("wall", Roles::FRAMES, $field::Flag($($r)* $sim.wall)),
         ]
     }};
 }
 
 /// Every per-particle array of the state (not the per-step scratch): what
-/// reordering permutes and what travels with a particle to another rank.
+/// reordering permutes, what travels with a particle to another rank, and,
+/// by their roles, what checkpoints and frames hold. The wall particles'
+/// normals and depths are the scene's geometry, rebuilt on a restart.
 impl<const D: usize> PerParticle<D> for Simulation<D> {
-    fn fields(&self) -> Vec<Field<'_, D>> {
+    fn registry(&self) -> Vec<Entry<Field<'_, D>>> {
         simulation_fields!(self, Field, &)
     }
 
-    fn fields_mut(&mut self) -> Vec<FieldMut<'_, D>> {
+    fn registry_mut(&mut self) -> Vec<Entry<FieldMut<'_, D>>> {
         simulation_fields!(self, FieldMut, &mut)
     }
 

@@ -1,45 +1,25 @@
 //! A simulation as a [`RunState`] for checkpoints, and back, with the
-//! checkpoint's contents checked like a scene.
+//! checkpoint's contents checked like a scene: the per-particle fields are
+//! the registry's checkpointed ones (`fields::Roles::checkpoint`), by name.
 
 use super::{BuildError, Simulation};
+use crate::fields::{checkpoint_fields, checkpoint_names, restore_fields};
 use crate::io::checkpoint::RunState;
 use crate::math::Vector;
 use crate::scene::Scene;
 
-fn flatten<const D: usize>(v: &[Vector<D>]) -> Vec<f64> {
-    v.iter().flat_map(|x| x.0).collect()
-}
-
-fn unflatten<const D: usize>(v: &[f64]) -> Vec<Vector<D>> {
-    v.chunks_exact(D).map(|c| Vector::from_fn(|k| c[k])).collect()
-}
-
-/// The per-particle vector fields of a checkpoint, by name.
-const VECTORS: [&str; 5] = ["position", "velocity", "acceleration", "xsph", "concentration_gradient"];
-/// The per-particle scalar fields of a checkpoint, by name.
-const SCALARS: [&str; 4] = ["mass", "density", "pressure", "density_rate"];
 /// The floating bodies' states, `2D + 7` values each (centre, quaternion,
 /// velocity, angular velocity), in the order of the scene's walls.
 const FLOATING: &str = "floating_bodies";
 /// The fluid's force and torque on each body at the state (`D + 3` values each).
 const LOADS: &str = "body_loads";
-/// The incompressible solvers' warm starts, which their checkpoints carry.
-const SOLVER_SCALARS: [&str; 2] = ["pressure_stiffness", "divergence_stiffness"];
 
 impl<const D: usize> Simulation<D> {
     /// The complete state, with the scene's text, the next frame number and
     /// the end time the run was asked to reach.
     pub fn to_state(&self, scene: &str, next_frame: u64, end_time: f64) -> RunState {
         let p = &self.particles;
-        let vectors = [&p.position, &p.velocity, &self.acceleration, &self.xsph, &self.concentration_gradient];
-        let scalars = [&p.mass, &p.density, &p.pressure, &self.density_rate];
-        let mut fields: Vec<(String, Vec<f64>)> =
-            VECTORS.iter().zip(vectors).map(|(name, v)| (name.to_string(), flatten(v))).collect();
-        fields.extend(SCALARS.iter().zip(scalars).map(|(name, v)| (name.to_string(), v.clone())));
-        if self.model.solver.is_incompressible() {
-            let warm = [&self.pressure_stiffness, &self.divergence_stiffness];
-            fields.extend(SOLVER_SCALARS.iter().zip(warm).map(|(name, v)| (name.to_string(), v.clone())));
-        }
+        let mut fields = checkpoint_fields(self);
         let floating: Vec<f64> = self.floating().flat_map(floating_state).collect();
         if !floating.is_empty() {
             fields.push((FLOATING.to_string(), floating));
@@ -75,7 +55,6 @@ impl<const D: usize> Simulation<D> {
         }
         let mut sim = Self::from_scene(scene)?;
         check_state::<D>(state, &sim)?;
-        let field = |name: &str| state.field(name).unwrap_or_default();
         // The walls' geometry is the scene's: carried over by id.
         let by_id: std::collections::HashMap<u64, usize> =
             sim.particles.id.iter().enumerate().map(|(k, &id)| (id, k)).collect();
@@ -88,22 +67,13 @@ impl<const D: usize> Simulation<D> {
             (true, None) => (open.inlet_of(*id, true).map_or(Vector::zeros(), |n| n.direction()), 0.0),
         };
         (sim.wall_normal, sim.wall_depth) = state.id.iter().zip(&state.wall).map(geometry).unzip();
-        let p = &mut sim.particles;
-        p.id = state.id.clone();
-        p.position = unflatten(field("position"));
-        p.velocity = unflatten(field("velocity"));
-        p.mass = field("mass").to_vec();
-        p.density = field("density").to_vec();
-        p.pressure = field("pressure").to_vec();
-        sim.acceleration = unflatten(field("acceleration"));
-        sim.xsph = unflatten(field("xsph"));
-        sim.concentration_gradient = unflatten(field("concentration_gradient"));
-
-        sim.density_rate = field("density_rate").to_vec();
+        sim.particles.id = state.id.clone();
+        restore_fields(&mut sim, |name| state.field(name));
+        // A WCSPH checkpoint holds no warm starts: the incompressible ones start from zero.
         let n = state.id.len();
         let warm = |name: &str| state.field(name).map_or_else(|| vec![0.0; n], <[f64]>::to_vec);
-        sim.pressure_stiffness = warm(SOLVER_SCALARS[0]);
-        sim.divergence_stiffness = warm(SOLVER_SCALARS[1]);
+        sim.pressure_stiffness = warm("pressure_stiffness");
+        sim.divergence_stiffness = warm("divergence_stiffness");
         sim.wall = state.wall.clone();
         sim.removed = state.removed.clone();
         sim.time = state.time;
@@ -204,16 +174,13 @@ fn check_state<const D: usize>(state: &RunState, fresh: &Simulation<D>) -> Resul
     {
         return bad(format!("it has a field `{name}` that a run of this scene does not write"));
     }
-    let solver = if fresh.model.solver.is_incompressible() { &SOLVER_SCALARS[..] } else { &[] };
-    for (names, components) in [(&VECTORS[..], D), (&SCALARS[..], 1), (solver, 1)] {
-        for name in names {
-            let Some(values) = state.field(name) else { return bad(format!("it has no `{name}` field")) };
-            if values.len() != n * components {
-                return bad(format!("its `{name}` field has {} values for {n} particles", values.len()));
-            }
-            if let Some(k) = values.iter().position(|v| !v.is_finite()) {
-                return bad(format!("particle {} has a non-finite {name} ({})", state.id[k / components], values[k]));
-            }
+    for (name, components) in checkpoint_names(fresh) {
+        let Some(values) = state.field(name) else { return bad(format!("it has no `{name}` field")) };
+        if values.len() != n * components {
+            return bad(format!("its `{name}` field has {} values for {n} particles", values.len()));
+        }
+        if let Some(k) = values.iter().position(|v| !v.is_finite()) {
+            return bad(format!("particle {} has a non-finite {name} ({})", state.id[k / components], values[k]));
         }
     }
     for (name, lower) in [("mass", "mass"), ("density", "density")] {

@@ -260,18 +260,19 @@ fn every_module_is_in_the_table_and_the_architecture() {
 #[test]
 fn an_upward_import_is_caught() {
     let mut files = crate_sources();
-    // Planted: `math` (layer 0) uses `scene`; `run_output` and `run` of the
-    // tool lean on each other; `io` and `geometry` on each other.
+    // Planted: `math` (layer 0) uses `scene`; the engine's `folder` and
+    // `link` lean on each other; `io` and `geometry` on each other.
     let plant = |files: &mut Vec<(String, String)>, path: &str, line: &str| {
         let file = files.iter_mut().find(|(p, _)| p == path).unwrap();
         file.1 = format!("{line}\n{}", file.1);
     };
     plant(&mut files, "math.rs", "use crate::scene::Scene;");
-    plant(&mut files, "cli/run_output.rs", "use super::run::run;");
+    plant(&mut files, "engine/folder.rs", "use super::link::together;");
+    plant(&mut files, "engine/link.rs", "use super::folder::Job;");
     plant(&mut files, "io/mod.rs", "use crate::geometry::Mesh;");
     let all = faults(&files).join("\n");
     assert!(all.contains("`math` (layer 0) uses `crate::scene` (layer 3)"), "{all}");
-    assert!(all.contains("the files of src/cli form a cycle"), "{all}");
+    assert!(all.contains("the files of src/engine form a cycle"), "{all}");
     assert!(all.contains("the modules form a cycle") && all.contains("geometry") && all.contains("io"), "{all}");
     // Comments, strings and test modules are not imports.
     let quiet = [(

@@ -1,8 +1,9 @@
 //! The gas family in a run: its frames (VTU, CSV, PLY, HDF5, PNG) and
 //! diagnostics rows, the Kelvin–Helmholtz mode between frames, and the
-//! summary against the scene's exact answer (in `gas_summary`).
+//! summary against the scene's exact answer (in `summary`).
 
-use super::gas_summary::{Conserved, Reference};
+mod summary;
+
 use crate::comm::Communicator;
 use crate::engine::folder::{DIAGNOSTICS, Job, claim_run_folder, keep_written, write_vtu_frame};
 use crate::engine::link::together;
@@ -11,16 +12,16 @@ use crate::gas::problems::{kelvin_helmholtz, lane_emden};
 use crate::gas::{GasDistributed, GasSimulation, GatheredGas};
 use crate::io::checkpoint::RunState;
 use crate::io::run_folder::{Claim, RunFolder, resolved_path};
-use crate::io::vtk::{self, Field};
 use crate::io::{csv as particle_csv, push_f64};
 use crate::kernels::{Kernel, KernelVisitor};
-use crate::math::Vector;
 use crate::particles::Particles;
 use crate::plot::{ColourPlot, LineChart, Series, SeriesStyle, colour_plot, line_charts};
+use crate::run::frame_fields;
 use crate::scene::gas::{GasColour, GasScene, InitialGas};
 use anyhow::bail;
 use std::path::Path;
 use std::time::Instant;
+use summary::{Conserved, Reference};
 
 /// Runs a gas scene.
 pub fn run(scene: &GasScene, job: Job, state: Option<RunState>, comm: &dyn Communicator) -> anyhow::Result<()> {
@@ -45,21 +46,21 @@ pub fn run(scene: &GasScene, job: Job, state: Option<RunState>, comm: &dyn Commu
 }
 
 /// What a gas run writes, frame by frame, into its folder.
-pub(super) struct Output<'a, const D: usize> {
-    pub(super) folder: RunFolder,
-    pub(super) scene: &'a GasScene,
+struct Output<'a, const D: usize> {
+    folder: RunFolder,
+    scene: &'a GasScene,
     /// The scene's text (for the checkpoints).
     text: &'a str,
     /// The run's name.
-    pub(super) label: &'a str,
+    label: &'a str,
     /// The exact answer the summary compares with.
-    pub(super) reference: Reference,
+    reference: Reference,
     /// The totals of the scene's initial state.
-    pub(super) conserved: Conserved<D>,
+    conserved: Conserved<D>,
     frames: Vec<(f64, String)>,
     diagnostics: String,
     /// `(t, mode amplitude)` at each frame of a Kelvin–Helmholtz run.
-    pub(super) mode: Vec<(f64, f64)>,
+    mode: Vec<(f64, f64)>,
 }
 
 const MODE: &str = "mode.csv";
@@ -100,25 +101,7 @@ impl<'a, const D: usize> Output<'a, D> {
         let stem = format!("frames/frame_{k:05}");
         let p = &sim.particles;
         if out.vtk {
-            let flat = |v: &[Vector<D>]| v.iter().flat_map(|x| x.0).collect::<Vec<f64>>();
-            let fixed: Vec<i64> = p.fixed.iter().map(|&f| f as i64).collect();
-            let ids: Vec<i64> = p.id.iter().map(|&id| id as i64).collect();
-            let (position, velocity) = (flat(&p.position), flat(&p.velocity));
-            let bytes = vtk::unstructured_grid(
-                &position,
-                D,
-                &[
-                    Field::Vector("velocity", &velocity, D),
-                    Field::Scalar("density", &sim.density),
-                    Field::Scalar("pressure", &sim.pressure),
-                    Field::Scalar("internal_energy", &p.internal_energy),
-                    Field::Scalar("smoothing_length", &p.smoothing_length),
-                    Field::Scalar("alpha", &sim.alpha),
-                    Field::Scalar("mass", &p.mass),
-                    Field::Integer("id", &ids),
-                    Field::Integer("fixed", &fixed),
-                ],
-            )?;
+            let bytes = frame_fields::vtu(sim)?;
             write_vtu_frame(&mut self.folder, &mut self.frames, &stem, sim.time, bytes)?;
         }
         if out.csv || out.ply || out.hdf5 {
@@ -130,8 +113,8 @@ impl<'a, const D: usize> Output<'a, D> {
                 pressure: sim.pressure.clone(),
                 id: p.id.clone(),
             };
-            let extra: [(&str, &[f64]); 2] =
-                [("internal_energy", &p.internal_energy), ("smoothing_length", &p.smoothing_length)];
+            let columns = frame_fields::extra_columns(sim);
+            let extra = frame_fields::borrowed(&columns);
             if out.csv {
                 self.folder.write(&format!("{stem}.csv"), particle_csv::to_string_with(&table, &extra)?)?;
             }
@@ -210,7 +193,7 @@ impl<'a, const D: usize> Output<'a, D> {
     }
 
     /// The diagnostics' columns `names`, row by row.
-    pub(super) fn diagnostics_columns(&self, names: &[&str]) -> Vec<Vec<f64>> {
+    fn diagnostics_columns(&self, names: &[&str]) -> Vec<Vec<f64>> {
         let mut lines = self.diagnostics.lines();
         let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
         let at: Vec<Option<usize>> = names.iter().map(|n| header.iter().position(|h| h == n)).collect();
@@ -257,7 +240,7 @@ impl<'a, const D: usize> Output<'a, D> {
 }
 
 /// ρ, v, p and u against x (a 1D gas), with the exact solution of a shock tube.
-pub(super) fn profile<K: Kernel, const D: usize>(
+fn profile<K: Kernel, const D: usize>(
     sim: &GasSimulation<K, D>,
     reference: &Reference,
     path: &Path,
@@ -369,7 +352,7 @@ impl<K: Kernel, const D: usize> Record<GatheredGas<K, D>> for Output<'_, D> {
     }
 
     fn finish(self, whole: &GatheredGas<K, D>, run: &Finished) -> anyhow::Result<()> {
-        super::gas_summary::finish(self, &whole.gas, run)
+        summary::finish(self, &whole.gas, run)
     }
 }
 

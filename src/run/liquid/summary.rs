@@ -2,11 +2,11 @@
 //! Koshizuka & Oka (1996), the scene's `[analysis]` checks and the channel's
 //! profile against plane Poiseuille flow.
 
-use super::figures::{RunFigures, time_split};
-use super::liquid::Output;
+use super::Output;
 use crate::engine::Finished;
 use crate::engine::folder::significant;
 use crate::io::run_folder::Status;
+use crate::run::figures::{RunFigures, time_split};
 use crate::scene::Scene;
 use crate::simulation::Simulation;
 use crate::studies::dam_break::clinging;

@@ -1,10 +1,10 @@
 //! The liquid family in a run (WCSPH and the incompressible solvers): its
 //! frames (VTU, CSV, text, PLY, HDF5, PNG) and diagnostics rows, the probes
 //! and bodies sampled between frames, the dam break's surge front, and the
-//! summary (in `liquid_summary`).
+//! summary (in `summary`).
 
-use super::body_log::BodyLog;
-use super::probe_log::ProbeLog;
+mod summary;
+
 use crate::comm::Communicator;
 use crate::engine::folder::{
     DIAGNOSTICS, Job, append_finite_row, claim_run_folder, keep_written, significant, write_vtu_frame,
@@ -13,9 +13,11 @@ use crate::engine::link::together;
 use crate::engine::{self, Finished, Plan, Record, Sampler};
 use crate::io::checkpoint::RunState;
 use crate::io::run_folder::{Claim, RunFolder, resolved_path};
-use crate::io::vtk::{self, Field};
 use crate::io::{csv as particle_csv, push_f64, text as particle_text};
 use crate::plot::{ColourPlot, colour_plot};
+use crate::run::body_log::BodyLog;
+use crate::run::frame_fields;
+use crate::run::probe_log::ProbeLog;
 use crate::scene::{FrameColour, Scene};
 use crate::simulation::{Diagnostics, Distributed, Simulation};
 use crate::studies::dam_break::{FloorLayer, FrontTracker};
@@ -24,22 +26,22 @@ use std::path::Path;
 use std::time::Instant;
 
 /// What a run writes, frame by frame, into its folder.
-pub(super) struct Output<'a, const D: usize> {
-    pub(super) folder: RunFolder,
-    pub(super) scene: &'a Scene,
+struct Output<'a, const D: usize> {
+    folder: RunFolder,
+    scene: &'a Scene,
     /// The scene's text (for the checkpoints).
-    pub(super) text: &'a str,
+    text: &'a str,
     /// The run's name.
-    pub(super) label: &'a str,
+    label: &'a str,
     frames: Vec<(f64, String)>,
-    pub(super) diagnostics: String,
-    pub(super) front: Option<FrontTracker>,
+    diagnostics: String,
+    front: Option<FrontTracker>,
     /// The slowed floor layer of a dam break at the frame nearest T = 2.
-    pub(super) layer: Option<(f64, FloorLayer)>,
+    layer: Option<(f64, FloorLayer)>,
     /// `(t, kinetic energy)` at each frame.
-    pub(super) energies: Vec<(f64, f64)>,
+    energies: Vec<(f64, f64)>,
     /// Lines for the summary from the probes' analyses.
-    pub(super) notes: String,
+    notes: String,
     /// The frames' view: the walls and the fluid at the start, with a margin.
     view: ((f64, f64), (f64, f64)),
 }
@@ -105,34 +107,20 @@ impl<'a, const D: usize> Output<'a, D> {
         let stem = format!("frames/frame_{k:05}");
         let p = &sim.particles;
         if out.vtk {
-            let flat = |v: &[crate::math::Vector<D>]| v.iter().flat_map(|x| x.0).collect::<Vec<f64>>();
-            let ids: Vec<i64> = p.id.iter().map(|&i| i as i64).collect();
-            let walls: Vec<i64> = sim.wall.iter().map(|&w| w as i64).collect();
-            let (position, velocity, acceleration) = (flat(&p.position), flat(&p.velocity), flat(&sim.acceleration));
-            let bytes = vtk::unstructured_grid(
-                &position,
-                D,
-                &[
-                    Field::Vector("velocity", &velocity, D),
-                    Field::Vector("acceleration", &acceleration, D),
-                    Field::Scalar("density", &p.density),
-                    Field::Scalar("pressure", &p.pressure),
-                    Field::Scalar("mass", &p.mass),
-                    Field::Integer("id", &ids),
-                    Field::Integer("wall", &walls),
-                ],
-            )?;
+            let bytes = frame_fields::vtu(sim)?;
             write_vtu_frame(&mut self.folder, &mut self.frames, &stem, sim.time, bytes)?;
         }
+        let extra = frame_fields::extra_columns(sim);
         if out.csv {
-            self.folder.write(&format!("{stem}.csv"), particle_csv::to_string(p)?)?;
+            let csv = particle_csv::to_string_with(p, &frame_fields::borrowed(&extra))?;
+            self.folder.write(&format!("{stem}.csv"), csv)?;
         }
         if out.text {
             self.folder.write(&format!("{stem}.txt"), particle_text::to_string(p)?)?;
         }
         if out.ply {
-            let walls: Vec<f64> = sim.wall.iter().map(|&w| if w { 1.0 } else { 0.0 }).collect();
-            self.folder.write(&format!("{stem}.ply"), crate::io::ply::to_bytes_with(p, &[("wall", &walls)])?)?;
+            let ply = crate::io::ply::to_bytes_with(p, &frame_fields::borrowed(&extra))?;
+            self.folder.write(&format!("{stem}.ply"), ply)?;
         }
         #[cfg(feature = "hdf5")]
         if out.hdf5 {
@@ -307,7 +295,7 @@ impl<const D: usize> Record<Simulation<D>> for Output<'_, D> {
     }
 
     fn finish(self, whole: &Simulation<D>, run: &Finished) -> anyhow::Result<()> {
-        super::liquid_summary::finish(self, whole, run)
+        summary::finish(self, whole, run)
     }
 }
 

@@ -3,8 +3,7 @@
 //! McNally et al.'s Kelvin–Helmholtz reference, Evrard's energies, the
 //! Lane–Emden star).
 
-use super::figures::SharedFigures;
-use super::gas::{Output, profile};
+use super::{Output, profile};
 use crate::engine::Finished;
 use crate::exact::{RiemannProblem, SedovTaylor};
 use crate::gas::GasSimulation;
@@ -13,6 +12,7 @@ use crate::io::run_folder::Status;
 use crate::kernels::Kernel;
 use crate::math::Vector;
 use crate::plot::{LineChart, Series, SeriesStyle};
+use crate::run::figures::SharedFigures;
 use crate::scene::gas::{GasScene, InitialGas};
 use anyhow::Context;
 use std::path::Path;
