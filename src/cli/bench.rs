@@ -11,7 +11,7 @@ use sph::kernels::{Kernel, KernelKind, KernelVisitor};
 use sph::math::Vector;
 use sph::neighbours::{Method, NeighbourLists, NeighbourSearch};
 use sph::physics::density;
-use sph::run::bench::{RunArgs as RunBench, StepArgs as StepBench, median};
+use sph::run::bench::{GravityArgs as GravityBench, RunArgs as RunBench, StepArgs as StepBench, median};
 use sph::setup::{DEFAULT_SEED, random_positions};
 use std::time::Instant;
 
@@ -54,104 +54,6 @@ pub struct GravityArgs {
     /// One JSON object: n, theta, tree_ms, direct_ms, err_median, err_p99, err_max, interactions_per_s, …
     #[arg(long)]
     json: bool,
-}
-
-/// The most particles whose direct sum is timed whole; above it, the direct sum
-/// runs for [`DIRECT_SAMPLE`] of them and its time is scaled by N².
-const DIRECT_WHOLE: usize = 50_000;
-/// Particles of the direct sum's sample above [`DIRECT_WHOLE`].
-const DIRECT_SAMPLE: usize = 2_000;
-
-/// `sph bench gravity`.
-fn gravity(args: &GravityArgs) -> anyhow::Result<()> {
-    use sph::gravity::{Softening, Tree, direct, relative_errors};
-    if !(args.theta.is_finite() && (0.0..=2.0).contains(&args.theta)) {
-        bail!("--theta {}: expected an opening angle in [0, 2]", sph::io::format_f64(args.theta));
-    }
-    sph::limits::check_memory("the gravity benchmark", 200 * args.n, format!("lower --n (now {})", args.n))?;
-    // About 20 µs a particle and a thread for a build and walk at 10⁶: an hour at this bound on 2 threads.
-    const MAX_WALKS: u64 = 300_000_000;
-    if args.n.saturating_mul(args.repeats) > MAX_WALKS {
-        bail!(
-            "--n {} with --repeats {} walks the tree {:.1e} times, more than the {MAX_WALKS:.0e} (about an hour) sph bench gravity runs: lower --repeats or --n",
-            args.n,
-            args.repeats,
-            args.n as f64 * args.repeats as f64
-        );
-    }
-    let n = usize::try_from(args.n).context("--n does not fit this machine's addresses")?;
-    let x = sph::setup::plummer_sphere(n, DEFAULT_SEED);
-    let m = vec![1.0 / n as f64; n];
-    let h = vec![args.support; n];
-    let softening = Softening::new(sph::kernels::bspline::Cubic);
-    let mut times = Vec::new();
-    let mut field = None;
-    for done in 0..args.repeats {
-        signals::check(|| format!("after {done} of {} repeats", args.repeats))?;
-        let start = Instant::now();
-        let tree = Tree::new(&x, &m, &h);
-        let result = tree.field(&softening, 1.0, args.theta);
-        times.push(start.elapsed().as_secs_f64() * 1e3);
-        field = Some((result, tree));
-    }
-    let ((a, _), tree) = field.context("at least one repeat")?;
-    let nodes = tree.node_count();
-    let tree_ms = median(times);
-    // The sums' work, counted by a separate walk of the timed tree.
-    let interactions = tree.interactions(args.theta);
-    let per_second = interactions.total() as f64 / (tree_ms * 1e-3);
-    let (targets, whole): (Vec<usize>, bool) = if n <= DIRECT_WHOLE {
-        ((0..n).collect(), true)
-    } else {
-        let stride = n / DIRECT_SAMPLE;
-        ((0..DIRECT_SAMPLE).map(|k| k * stride).collect(), false)
-    };
-    signals::check(|| "before the direct sum".into())?;
-    let start = Instant::now();
-    let (reference, _) = direct::field_at(&targets, &x, &m, &h, &softening, 1.0);
-    let sampled_ms = start.elapsed().as_secs_f64() * 1e3;
-    let direct_ms = sampled_ms * n as f64 / targets.len() as f64;
-    let picked: Vec<Vector<3>> = targets.iter().map(|&i| a[i]).collect();
-    let mut errors = relative_errors(&picked, &reference);
-    errors.sort_by(f64::total_cmp);
-    let at = |p: f64| errors[((errors.len() - 1) as f64 * p).round() as usize];
-    let (err_median, err_p99, err_max) = (at(0.5), at(0.99), at(1.0));
-    let threads = rayon::current_num_threads();
-    if args.json {
-        println!(
-            "{}",
-            serde_json::json!({
-                "n": n, "theta": args.theta, "tree_ms": tree_ms, "direct_ms": direct_ms,
-                "direct_measured": if whole { "whole" } else { "sample" }, "direct_sample": targets.len(),
-                "err_median": err_median, "err_p99": err_p99, "err_max": err_max,
-                "support": args.support, "nodes": nodes, "threads": threads,
-                "node_interactions": interactions.nodes, "particle_interactions": interactions.particles,
-                "interactions_per_s": per_second,
-            })
-        );
-    } else {
-        println!(
-            "sph bench gravity: Plummer sphere of {n} particles, θ = {}, H = {}, {threads} threads\n\
-             tree (build and walk): {tree_ms:.1} ms (median of {}), {nodes} nodes\n\
-             interactions: {} with nodes and {} with particles, {:.3e} a second ({:.3e} a thread)\n\
-             direct sum: {direct_ms:.1} ms{}\n\
-             relative force error against the direct sum: median {err_median:.2e}, 99th percentile {err_p99:.2e}, max {err_max:.2e}{}",
-            args.theta,
-            args.support,
-            args.repeats,
-            interactions.nodes,
-            interactions.particles,
-            per_second,
-            per_second / threads as f64,
-            if whole {
-                String::new()
-            } else {
-                format!(" (N/{} times the {sampled_ms:.1} ms of {} particles)", targets.len(), targets.len())
-            },
-            if whole { String::new() } else { format!(" (over those {})", targets.len()) },
-        );
-    }
-    Ok(())
 }
 
 /// Flags of `sph bench run`.
@@ -250,7 +152,10 @@ pub fn run(bench: Bench) -> anyhow::Result<()> {
             let args = RunBench { scene: a.scene.clone(), set: a.set.clone(), end_time: a.end_time, json: a.json };
             return sph::run::bench::run(&args);
         }
-        Bench::Gravity(a) => return gravity(a),
+        Bench::Gravity(a) => {
+            let args = GravityBench { n: a.n, theta: a.theta, support: a.support, repeats: a.repeats, json: a.json };
+            return sph::run::bench::gravity(&args);
+        }
     };
     match dim {
         1 => run_in::<1>(bench),

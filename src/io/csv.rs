@@ -58,10 +58,27 @@ pub fn to_string_with<const D: usize>(particles: &Particles<D>, extra: &[(&str, 
     Ok(out)
 }
 
-/// The columns a CSV snapshot may have: those sph writes (a gas's frames add
-/// `internal_energy` and `smoothing_length`, which are read past).
-pub const COLUMNS: [&str; 12] =
-    ["id", "mass", "x", "y", "z", "vx", "vy", "vz", "density", "pressure", "internal_energy", "smoothing_length"];
+/// The columns a CSV snapshot may have: those sph writes (a run's frames add
+/// the other arrays its registry shows: a liquid's `wall` flag, a gas's
+/// `internal_energy`, `smoothing_length`, `alpha` and `fixed` flag, which are
+/// read past).
+pub const COLUMNS: [&str; 15] = [
+    "id",
+    "mass",
+    "x",
+    "y",
+    "z",
+    "vx",
+    "vy",
+    "vz",
+    "density",
+    "pressure",
+    "internal_energy",
+    "smoothing_length",
+    "alpha",
+    "wall",
+    "fixed",
+];
 
 /// Parses CSV text; `source` names it in messages.
 pub fn parse(content: &str, source: &str) -> Result<Snapshot, SnapshotError> {

@@ -44,7 +44,10 @@ fn sod_run_writes_gas_frames_and_its_errors() {
     assert_eq!(pvd.matches("<DataSet").count(), 5, "{pvd}");
     assert!(pvd.contains("timestep=\"0.15\""), "the last frame is at the end time: {pvd}");
     let csv = std::fs::read_to_string(out.join("frames/frame_00004.csv")).unwrap();
-    assert_eq!(csv.lines().next().unwrap(), "id,mass,x,vx,density,pressure,internal_energy,smoothing_length");
+    assert_eq!(
+        csv.lines().next().unwrap(),
+        "id,mass,x,vx,density,pressure,internal_energy,smoothing_length,alpha,fixed"
+    );
     let snapshot = |ext: &str| sph::io::Snapshot::read(&out.join(format!("frames/frame_00004.{ext}"))).unwrap();
     let (ply, csv) = (snapshot("ply"), snapshot("csv"));
     assert_eq!(ply.dimension, 1);
