@@ -706,30 +706,7 @@ impl GasScene {
         let all_periodic = (0..d).all(|k| dom.is_periodic(k));
         let name = self.initial.name();
         match &self.initial {
-            InitialGas::ShockTube { left, right, interface } => {
-                if d != 1 {
-                    return fail("initial.type", format!("a shock tube is 1D; the scene is {d}D"));
-                }
-                if dom.is_periodic(0) {
-                    return fail("domain.periodic", "a shock tube has walls at its ends: periodic = [false]".into());
-                }
-                for (side, s) in [("left", left), ("right", right)] {
-                    positive(&format!("initial.{side}.density"), s.density)?;
-                    positive(&format!("initial.{side}.pressure"), s.pressure)?;
-                    super::finite(&format!("initial.{side}.velocity"), s.velocity)?;
-                    for (what, v) in [("density", s.density), ("pressure", s.pressure), ("velocity", s.velocity)] {
-                        bounded(&format!("initial.{side}.{what}"), v)?;
-                    }
-                }
-                if let Some(x) = interface
-                    && !(*x > dom.min[0] && *x < dom.max[0])
-                {
-                    return fail(
-                        "initial.interface",
-                        format!("{} is not inside the tube ({}, {})", num(*x), dom.min[0], dom.max[0]),
-                    );
-                }
-            }
+            InitialGas::ShockTube { left, right, interface } => self.validate_tube(left, right, *interface)?,
             InitialGas::Sedov { energy, centre, density, pressure } => {
                 if d == 1 {
                     return fail("initial.type", "the sedov blast is set up in 2D or 3D".into());
@@ -778,35 +755,7 @@ impl GasScene {
                     );
                 }
             }
-            InitialGas::KelvinHelmholtz { .. } => {
-                let unit = d == 2 && (0..2).all(|k| dom.min[k] == 0.0 && dom.max[k] == 1.0);
-                if !(unit && all_periodic) {
-                    return fail(
-                        "initial.type",
-                        "the kelvin-helmholtz layer needs the 2D periodic unit box: min = [0, 0], max = [1, 1], periodic = [true, true]".into(),
-                    );
-                }
-                let layer = self.initial.shear_layer().ok_or(("initial".to_string(), "a shear layer".to_string()))?;
-                positive("initial.outer_density", layer.outer_density)?;
-                positive("initial.inner_density", layer.inner_density)?;
-                positive("initial.pressure", layer.pressure)?;
-                super::finite("initial.outer_velocity", layer.outer_velocity)?;
-                super::finite("initial.inner_velocity", layer.inner_velocity)?;
-                super::finite("initial.seed", layer.seed)?;
-                for (key, v) in [
-                    ("initial.outer_density", layer.outer_density),
-                    ("initial.inner_density", layer.inner_density),
-                    ("initial.pressure", layer.pressure),
-                    ("initial.outer_velocity", layer.outer_velocity),
-                    ("initial.inner_velocity", layer.inner_velocity),
-                ] {
-                    bounded(key, v)?;
-                }
-                let width = layer.width;
-                if !(width > 0.0 && width <= 0.1) {
-                    return fail("initial.width", format!("must be in (0, 0.1], got {}", num(width)));
-                }
-            }
+            InitialGas::KelvinHelmholtz { .. } => self.validate_shear_layer()?,
             InitialGas::Evrard { mass, radius, energy } => {
                 self.validate_sphere(*mass, *radius)?;
                 positive("initial.energy", *energy)?;
@@ -827,6 +776,75 @@ impl GasScene {
                     );
                 }
             }
+        }
+        Ok(())
+    }
+
+    /// A shock tube: 1D between walls, two positive states, the interface inside.
+    fn validate_tube(
+        &self,
+        left: &GasStateConfig,
+        right: &GasStateConfig,
+        interface: Option<f64>,
+    ) -> Result<(), (String, String)> {
+        let fail = |key: &str, message: String| Err((key.to_string(), message));
+        let (d, dom) = (self.dimension, &self.domain);
+        if d != 1 {
+            return fail("initial.type", format!("a shock tube is 1D; the scene is {d}D"));
+        }
+        if dom.is_periodic(0) {
+            return fail("domain.periodic", "a shock tube has walls at its ends: periodic = [false]".into());
+        }
+        for (side, s) in [("left", left), ("right", right)] {
+            positive(&format!("initial.{side}.density"), s.density)?;
+            positive(&format!("initial.{side}.pressure"), s.pressure)?;
+            super::finite(&format!("initial.{side}.velocity"), s.velocity)?;
+            for (what, v) in [("density", s.density), ("pressure", s.pressure), ("velocity", s.velocity)] {
+                bounded(&format!("initial.{side}.{what}"), v)?;
+            }
+        }
+        if let Some(x) = interface
+            && !(x > dom.min[0] && x < dom.max[0])
+        {
+            return fail(
+                "initial.interface",
+                format!("{} is not inside the tube ({}, {})", num(x), dom.min[0], dom.max[0]),
+            );
+        }
+        Ok(())
+    }
+
+    /// McNally et al.'s shear layer: the 2D periodic unit box, positive densities and pressure.
+    fn validate_shear_layer(&self) -> Result<(), (String, String)> {
+        let fail = |key: &str, message: String| Err((key.to_string(), message));
+        let (d, dom) = (self.dimension, &self.domain);
+        let all_periodic = (0..d).all(|k| dom.is_periodic(k));
+        let unit = d == 2 && (0..2).all(|k| dom.min[k] == 0.0 && dom.max[k] == 1.0);
+        if !(unit && all_periodic) {
+            return fail(
+                "initial.type",
+                "the kelvin-helmholtz layer needs the 2D periodic unit box: min = [0, 0], max = [1, 1], periodic = [true, true]".into(),
+            );
+        }
+        let layer = self.initial.shear_layer().ok_or(("initial".to_string(), "a shear layer".to_string()))?;
+        positive("initial.outer_density", layer.outer_density)?;
+        positive("initial.inner_density", layer.inner_density)?;
+        positive("initial.pressure", layer.pressure)?;
+        super::finite("initial.outer_velocity", layer.outer_velocity)?;
+        super::finite("initial.inner_velocity", layer.inner_velocity)?;
+        super::finite("initial.seed", layer.seed)?;
+        for (key, v) in [
+            ("initial.outer_density", layer.outer_density),
+            ("initial.inner_density", layer.inner_density),
+            ("initial.pressure", layer.pressure),
+            ("initial.outer_velocity", layer.outer_velocity),
+            ("initial.inner_velocity", layer.inner_velocity),
+        ] {
+            bounded(key, v)?;
+        }
+        let width = layer.width;
+        if !(width > 0.0 && width <= 0.1) {
+            return fail("initial.width", format!("must be in (0, 0.1], got {}", num(width)));
         }
         Ok(())
     }
