@@ -170,6 +170,16 @@ fn reduce_lanes(lanes: &[f64; LANES]) -> f64 {
     (pairs[0] + pairs[1]) + (pairs[2] + pairs[3])
 }
 
+/// How density is found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DensityMethod {
+    /// Integrate the continuity equation.
+    Continuity,
+    /// Kernel summation every step.
+    Summation,
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

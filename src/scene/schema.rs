@@ -476,15 +476,7 @@ impl Default for EquationOfStateConfig {
     }
 }
 
-/// How density is found.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum DensityMethod {
-    /// Integrate the continuity equation.
-    Continuity,
-    /// Kernel summation every step.
-    Summation,
-}
+pub use crate::physics::density::DensityMethod;
 
 /// `[density]`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -741,43 +733,7 @@ pub struct AnalysisConfig {
     pub wave_maker: bool,
 }
 
-/// The pressure solvers.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum SolverMethod {
-    /// Weakly compressible SPH: pressure from an equation of state.
-    Wcsph,
-    /// Divergence-free SPH (Bender & Koschier 2015, 2017).
-    Dfsph,
-    /// Implicit incompressible SPH (Ihmsen et al. 2014).
-    Iisph,
-    /// Predictive-corrective incompressible SPH (Solenthaler & Pajarola 2009).
-    Pcisph,
-}
-
-impl SolverMethod {
-    /// The name as in scene files.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Wcsph => "wcsph",
-            Self::Dfsph => "dfsph",
-            Self::Iisph => "iisph",
-            Self::Pcisph => "pcisph",
-        }
-    }
-
-    /// Whether the solver holds the density at the rest density by an
-    /// iterative pressure solve (no equation of state).
-    pub fn is_incompressible(self) -> bool {
-        self != Self::Wcsph
-    }
-}
-
-impl std::fmt::Display for SolverMethod {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
-}
+pub use crate::physics::pressure::SolverMethod;
 
 /// `[solver]`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

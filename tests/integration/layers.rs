@@ -281,3 +281,41 @@ fn an_upward_import_is_caught() {
     )];
     assert!(faults(&quiet).is_empty(), "{:?}", faults(&quiet));
 }
+
+/// The files of the schemes that build from a scene: only these read the
+/// scene's types; a step, its rates and its solvers read the settings types
+/// their own modules define (`integrate::IntegratorKind`,
+/// `physics::density::DensityMethod`, `physics::pressure::SolverMethod`, …).
+const BUILDERS: &[&str] = &[
+    "simulation/build.rs",
+    "simulation/state.rs",
+    "simulation/distributed.rs",
+    "simulation/open_boundaries.rs",
+    "gas/build.rs",
+    "gas/state.rs",
+    "gas/distributed.rs",
+    "gas/problems/kelvin_helmholtz.rs",
+];
+
+/// The files of `files` in the schemes that use `scene` without being builders.
+fn scene_readers(files: &[(String, String)]) -> Vec<String> {
+    files
+        .iter()
+        .filter(|(path, _)| path.starts_with("simulation/") || path.starts_with("gas/"))
+        // Test modules build their scenes.
+        .filter(|(path, _)| !BUILDERS.contains(&path.as_str()) && !path.ends_with("tests.rs"))
+        .filter(|(_, text)| code_of(text).contains("crate::scene"))
+        .map(|(path, _)| path.clone())
+        .collect()
+}
+
+#[test]
+fn only_the_builders_of_the_schemes_read_the_scene() {
+    let files = crate_sources();
+    assert_eq!(scene_readers(&files), Vec::<String>::new());
+    // Planted: the WCSPH rates read the scene's density table.
+    let mut planted = files.clone();
+    let rates = planted.iter_mut().find(|(p, _)| p == "simulation/rates.rs").unwrap();
+    rates.1 = format!("use crate::scene::DensityConfig;\n{}", rates.1);
+    assert_eq!(scene_readers(&planted), ["simulation/rates.rs"]);
+}

@@ -41,3 +41,41 @@ impl Pressure {
         matches!(self, Pressure::Muller2003)
     }
 }
+
+/// The pressure solvers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SolverMethod {
+    /// Weakly compressible SPH: pressure from an equation of state.
+    Wcsph,
+    /// Divergence-free SPH (Bender & Koschier 2015, 2017).
+    Dfsph,
+    /// Implicit incompressible SPH (Ihmsen et al. 2014).
+    Iisph,
+    /// Predictive-corrective incompressible SPH (Solenthaler & Pajarola 2009).
+    Pcisph,
+}
+
+impl SolverMethod {
+    /// The name as in scene files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Wcsph => "wcsph",
+            Self::Dfsph => "dfsph",
+            Self::Iisph => "iisph",
+            Self::Pcisph => "pcisph",
+        }
+    }
+
+    /// Whether the solver holds the density at the rest density by an
+    /// iterative pressure solve (no equation of state).
+    pub fn is_incompressible(self) -> bool {
+        self != Self::Wcsph
+    }
+}
+
+impl std::fmt::Display for SolverMethod {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
