@@ -5,6 +5,7 @@
 
 pub mod bench;
 pub mod body_log;
+pub mod decompose;
 pub mod figures;
 mod frame_fields;
 pub mod gas;
