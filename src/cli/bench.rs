@@ -146,15 +146,15 @@ pub fn run(bench: Bench) -> anyhow::Result<()> {
         Bench::Step(a) => {
             let b = &a;
             let args = StepBench { scene: b.scene.clone(), spacing: b.spacing, steps: b.steps, json: b.json };
-            return sph::run::bench::step(&args);
+            return sph::run::bench::step(&args, &mut std::io::stdout().lock());
         }
         Bench::Run(a) => {
             let args = RunBench { scene: a.scene.clone(), set: a.set.clone(), end_time: a.end_time, json: a.json };
-            return sph::run::bench::run(&args);
+            return sph::run::bench::run(&args, &mut std::io::stdout().lock());
         }
         Bench::Gravity(a) => {
             let args = GravityBench { n: a.n, theta: a.theta, support: a.support, repeats: a.repeats, json: a.json };
-            return sph::run::bench::gravity(&args);
+            return sph::run::bench::gravity(&args, &mut std::io::stdout().lock());
         }
     };
     match dim {

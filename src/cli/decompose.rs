@@ -31,5 +31,6 @@ fn ranks(s: &str) -> Result<usize, String> {
 /// Runs `sph decompose`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let Args { scene, ranks, set, json } = args;
-    sph::run::decompose::run(&sph::run::decompose::Args { scene, ranks, set, json })
+    let args = sph::run::decompose::Args { scene, ranks, set, json };
+    sph::run::decompose::run(&args, &mut std::io::stdout().lock())
 }

@@ -1,6 +1,8 @@
 //! Timings of a scene's solver without output: the median step (`sph bench
-//! step`, liquid or gas) and a whole run to its end time (`sph bench run`,
-//! liquid), printed as text or as one JSON object.
+//! step`, liquid or gas), a whole run to its end time (`sph bench run`,
+//! liquid) and the gravity tree (`sph bench gravity`), written to `out` as
+//! text or as one JSON object. Generic over `out`, so that the solvers are
+//! compiled where a program calls them, not in the library itself.
 
 use super::figures::{RunFigures, time_split};
 use crate::engine::progress;
@@ -10,6 +12,7 @@ use crate::math::Vector;
 use crate::scene::{GasScene, Scene, is_gas_scene, load_text};
 use crate::simulation::Simulation;
 use anyhow::{Context, bail};
+use std::io::Write;
 use std::time::Instant;
 
 /// What `sph bench step` times.
@@ -80,12 +83,12 @@ fn bar(json: bool, len: u64, unit: &str) -> indicatif::ProgressBar {
 }
 
 /// `sph bench step`: the median wall time of a step of a liquid or gas scene.
-pub fn step(args: &StepArgs) -> anyhow::Result<()> {
+pub fn step(args: &StepArgs, out: &mut impl Write) -> anyhow::Result<()> {
     let (text, _) = load_text(&args.scene)?;
     if is_gas_scene(&text) {
         let set: Vec<String> = args.spacing.map(|dx| format!("particles.spacing={dx}")).into_iter().collect();
         let (scene, _) = GasScene::load_with(&args.scene, &set).context("--spacing")?;
-        return gas_step(args, &scene);
+        return gas_step(args, &scene, out);
     }
     let (scene, _) = Scene::load(&args.scene)?;
     let scene = match args.spacing {
@@ -93,14 +96,14 @@ pub fn step(args: &StepArgs) -> anyhow::Result<()> {
         None => scene,
     };
     match scene.dimension {
-        1 => step_in::<1>(args, &scene),
-        2 => step_in::<2>(args, &scene),
-        3 => step_in::<3>(args, &scene),
+        1 => step_in::<1>(args, &scene, out),
+        2 => step_in::<2>(args, &scene, out),
+        3 => step_in::<3>(args, &scene, out),
         d => bail!("dimension {d}"),
     }
 }
 
-fn step_in<const D: usize>(args: &StepArgs, scene: &Scene) -> anyhow::Result<()> {
+fn step_in<const D: usize>(args: &StepArgs, scene: &Scene, out: &mut impl Write) -> anyhow::Result<()> {
     let mut sim = Simulation::<D>::from_scene(scene)?;
     let (fluid, walls) = (sim.fluid_count(), sim.wall_count());
     // One step first: it builds the rates of the initial state.
@@ -139,39 +142,46 @@ fn step_in<const D: usize>(args: &StepArgs, scene: &Scene) -> anyhow::Result<()>
             "steps": args.steps, "step_ms": step_ms, "us_per_particle_step": per_particle, "search_ms": search,
             "density_ms": density, "forces_ms": forces, "integrate_ms": integrate,
         });
-        println!("{json}");
+        writeln!(out, "{json}")?;
     } else {
-        println!(
+        writeln!(
+            out,
             "sph bench step {name}: {D}D, {fluid} fluid + {walls} wall particles, dx = {} m, H/dx = {}, {threads} threads, {} steps",
             sim.model.spacing, scene.particles.support_ratio, args.steps
-        );
-        println!("step {step_ms:.3} ms (median), {per_particle:.4} µs per fluid particle-step");
-        println!(
+        )?;
+        writeln!(out, "step {step_ms:.3} ms (median), {per_particle:.4} µs per fluid particle-step")?;
+        writeln!(
+            out,
             "  search {search:.3} ms, density {density:.3} ms, forces {forces:.3} ms, integration {integrate:.3} ms (medians)"
-        );
-        println!("  max |ρ/ρ₀ − 1| after the steps: {error:.4}");
+        )?;
+        writeln!(out, "  max |ρ/ρ₀ − 1| after the steps: {error:.4}")?;
     }
     Ok(())
 }
 
 /// `sph bench step` of a gas scene: the median wall time of a step.
-fn gas_step(args: &StepArgs, scene: &GasScene) -> anyhow::Result<()> {
-    struct Visit<'a>(&'a StepArgs, &'a GasScene);
-    impl KernelVisitor for Visit<'_> {
+fn gas_step(args: &StepArgs, scene: &GasScene, out: &mut impl Write) -> anyhow::Result<()> {
+    struct Visit<'a, W>(&'a StepArgs, &'a GasScene, &'a mut W);
+    impl<W: Write> KernelVisitor for Visit<'_, W> {
         type Output = anyhow::Result<()>;
         fn visit<K: Kernel>(self, kernel: K) -> Self::Output {
             match self.1.dimension {
-                1 => gas_step_in::<K, 1>(self.0, self.1, kernel),
-                2 => gas_step_in::<K, 2>(self.0, self.1, kernel),
-                3 => gas_step_in::<K, 3>(self.0, self.1, kernel),
+                1 => gas_step_in::<K, 1>(self.0, self.1, kernel, self.2),
+                2 => gas_step_in::<K, 2>(self.0, self.1, kernel, self.2),
+                3 => gas_step_in::<K, 3>(self.0, self.1, kernel, self.2),
                 d => bail!("dimension {d}"),
             }
         }
     }
-    scene.particles.kernel.visit_sharing_muller(Visit(args, scene))
+    scene.particles.kernel.visit_sharing_muller(Visit(args, scene, out))
 }
 
-fn gas_step_in<K: Kernel, const D: usize>(args: &StepArgs, scene: &GasScene, kernel: K) -> anyhow::Result<()> {
+fn gas_step_in<K: Kernel, const D: usize>(
+    args: &StepArgs,
+    scene: &GasScene,
+    kernel: K,
+    out: &mut impl Write,
+) -> anyhow::Result<()> {
     let setup = Instant::now();
     let mut sim = GasSimulation::<K, D>::from_scene(scene, kernel)?;
     let setup_s = setup.elapsed().as_secs_f64();
@@ -199,23 +209,24 @@ fn gas_step_in<K: Kernel, const D: usize>(args: &StepArgs, scene: &GasScene, ker
             "threads": threads, "steps": args.steps, "step_ms": step_ms, "us_per_particle_step": per_particle,
             "setup_s": setup_s,
         });
-        println!("{json}");
+        writeln!(out, "{json}")?;
     } else {
-        println!(
+        writeln!(
+            out,
             "sph bench step {name}: {D}D gas, {moving} moving of {} particles, dx = {}, {} kernel, η = {}, {threads} threads, {} steps ({setup_s:.1} s set-up)",
             sim.particles.len(),
             scene.particles.spacing,
             kernel.name(),
             scene.particles.hfact,
             args.steps
-        );
-        println!("step {step_ms:.3} ms (median), {per_particle:.4} µs per particle-step");
+        )?;
+        writeln!(out, "step {step_ms:.3} ms (median), {per_particle:.4} µs per particle-step")?;
     }
     Ok(())
 }
 
 /// `sph bench run`: a liquid scene run to its end time without output, timed.
-pub fn run(args: &RunArgs) -> anyhow::Result<()> {
+pub fn run(args: &RunArgs, out: &mut impl Write) -> anyhow::Result<()> {
     let (text, _) = load_text(&args.scene)?;
     if is_gas_scene(&text) {
         bail!(
@@ -232,28 +243,29 @@ pub fn run(args: &RunArgs) -> anyhow::Result<()> {
         }
     }
     match scene.dimension {
-        1 => bench_run_in::<1>(args, &scene),
-        2 => bench_run_in::<2>(args, &scene),
-        3 => bench_run_in::<3>(args, &scene),
+        1 => bench_run_in::<1>(args, &scene, out),
+        2 => bench_run_in::<2>(args, &scene, out),
+        3 => bench_run_in::<3>(args, &scene, out),
         d => bail!("dimension {d}"),
     }
 }
 
-fn bench_run_in<const D: usize>(args: &RunArgs, scene: &Scene) -> anyhow::Result<()> {
+fn bench_run_in<const D: usize>(args: &RunArgs, scene: &Scene, out: &mut impl Write) -> anyhow::Result<()> {
     let end_time = args.end_time.unwrap_or(scene.end_time);
     let setup = Instant::now();
     let mut sim = Simulation::<D>::from_scene(scene)?;
     let setup_s = setup.elapsed().as_secs_f64();
     let name = scene.name_or(&args.scene).to_string();
     if !args.json {
-        println!(
+        writeln!(
+            out,
             "sph bench run {name}: {D}D, {} solver, {} fluid + {} wall particles, dx = {} m, to t = {end_time} s, {} threads",
             sim.model.solver,
             sim.fluid_count(),
             sim.wall_count(),
             sim.model.spacing,
             rayon::current_num_threads()
-        );
+        )?;
     }
     let bar = bar(args.json, (end_time * 1e6).round() as u64, "µs simulated");
     let start = Instant::now();
@@ -272,22 +284,24 @@ fn bench_run_in<const D: usize>(args: &RunArgs, scene: &Scene) -> anyhow::Result
     bar.finish_and_clear();
     let figures = RunFigures::of(&name, &sim, sim.step, sim.time, (wall_s, setup_s), 1);
     if args.json {
-        println!("{}", figures.json());
+        writeln!(out, "{}", figures.json())?;
         return Ok(());
     }
     let (f, s) = (&figures.shared, &figures);
-    println!(
+    writeln!(
+        out,
         "{} steps to t = {:.6} s in {:.2} s ({:.2} s set-up), mean dt {:.3e} s, {:.3} µs per fluid particle-step",
         f.steps, f.sim_time, f.wall_s, f.setup_s, f.mean_dt, f.us_per_particle_step
-    );
-    println!("time: {}", time_split(&sim.timings, sim.model.solver.is_incompressible()));
+    )?;
+    writeln!(out, "time: {}", time_split(&sim.timings, sim.model.solver.is_incompressible()))?;
     if sim.model.solver.is_incompressible() {
-        println!(
+        writeln!(
+            out,
             "iterations per step: {:.2} density solve, {:.2} divergence solve; {} solves stopped at max_iterations",
             s.mean_pressure_iterations, s.mean_divergence_iterations, sim.solve_stats.unconverged
-        );
+        )?;
     }
-    println!("density error at the end: max {:.3e}, mean {:.3e}", s.max_density_error, s.mean_density_error);
+    writeln!(out, "density error at the end: max {:.3e}, mean {:.3e}", s.max_density_error, s.mean_density_error)?;
     Ok(())
 }
 
@@ -298,7 +312,7 @@ const DIRECT_WHOLE: usize = 50_000;
 const DIRECT_SAMPLE: usize = 2_000;
 
 /// `sph bench gravity`: the tree's time and its force errors against direct summation on a Plummer sphere.
-pub fn gravity(args: &GravityArgs) -> anyhow::Result<()> {
+pub fn gravity(args: &GravityArgs, out: &mut impl Write) -> anyhow::Result<()> {
     use crate::gravity::{Softening, Tree, direct, relative_errors};
     if !(args.theta.is_finite() && (0.0..=2.0).contains(&args.theta)) {
         bail!("--theta {}: expected an opening angle in [0, 2]", crate::io::format_f64(args.theta));
@@ -353,7 +367,8 @@ pub fn gravity(args: &GravityArgs) -> anyhow::Result<()> {
     let (err_median, err_p99, err_max) = (at(0.5), at(0.99), at(1.0));
     let threads = rayon::current_num_threads();
     if args.json {
-        println!(
+        writeln!(
+            out,
             "{}",
             serde_json::json!({
                 "n": n, "theta": args.theta, "tree_ms": tree_ms, "direct_ms": direct_ms,
@@ -363,9 +378,10 @@ pub fn gravity(args: &GravityArgs) -> anyhow::Result<()> {
                 "node_interactions": interactions.nodes, "particle_interactions": interactions.particles,
                 "interactions_per_s": per_second,
             })
-        );
+        )?;
     } else {
-        println!(
+        writeln!(
+            out,
             "sph bench gravity: Plummer sphere of {n} particles, θ = {}, H = {}, {threads} threads\n\
              tree (build and walk): {tree_ms:.1} ms (median of {}), {nodes} nodes\n\
              interactions: {} with nodes and {} with particles, {:.3e} a second ({:.3e} a thread)\n\
@@ -384,7 +400,7 @@ pub fn gravity(args: &GravityArgs) -> anyhow::Result<()> {
                 format!(" (N/{} times the {sampled_ms:.1} ms of {} particles)", targets.len(), targets.len())
             },
             if whole { String::new() } else { format!(" (over those {})", targets.len()) },
-        );
+        )?;
     }
     Ok(())
 }

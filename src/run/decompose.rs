@@ -1,6 +1,8 @@
 //! `sph decompose` in the library: the decomposition of a scene's initial
 //! state for P ranks, in one process, without MPI: what each rank would own,
-//! receive and send, printed as a table or one JSON object.
+//! receive and send, written to `out` as a table or one JSON object
+//! (generic over `out`, so that the builders are compiled where a program
+//! calls it, not in the library itself).
 
 use crate::decomposition::{KeyGrid, Report, particle_costs};
 use crate::domain::Domain;
@@ -11,6 +13,7 @@ use crate::scene::{GasScene, Scene, is_gas_scene, load_text_with};
 use crate::simulation::Simulation;
 use anyhow::bail;
 use serde::Serialize;
+use std::io::Write;
 
 /// What `sph decompose` is asked.
 #[derive(Clone, Debug)]
@@ -51,33 +54,33 @@ struct Output<'a> {
 }
 
 /// Runs `sph decompose`.
-pub fn run(args: &Args) -> anyhow::Result<()> {
+pub fn run(args: &Args, out: &mut impl Write) -> anyhow::Result<()> {
     let (text, source) = load_text_with(&args.scene, &args.set)?;
     let label =
         std::path::Path::new(&args.scene).file_stem().map_or(args.scene.clone(), |s| s.to_string_lossy().into());
     if is_gas_scene(&text) {
         let scene = GasScene::parse(&text, &source)?;
         let label = scene.name_or(&label).to_string();
-        struct Visit<'a>(&'a GasScene, &'a Args, &'a str);
-        impl KernelVisitor for Visit<'_> {
+        struct Visit<'a, W>(&'a GasScene, &'a Args, &'a str, &'a mut W);
+        impl<W: Write> KernelVisitor for Visit<'_, W> {
             type Output = anyhow::Result<()>;
             fn visit<K: Kernel>(self, kernel: K) -> Self::Output {
                 match self.0.dimension {
-                    1 => report(self.1, self.2, gas_state::<K, 1>(self.0, kernel)?),
-                    2 => report(self.1, self.2, gas_state::<K, 2>(self.0, kernel)?),
-                    3 => report(self.1, self.2, gas_state::<K, 3>(self.0, kernel)?),
+                    1 => report(self.1, self.2, gas_state::<K, 1>(self.0, kernel)?, self.3),
+                    2 => report(self.1, self.2, gas_state::<K, 2>(self.0, kernel)?, self.3),
+                    3 => report(self.1, self.2, gas_state::<K, 3>(self.0, kernel)?, self.3),
                     d => bail!("dimension {d}: expected 1, 2 or 3"),
                 }
             }
         }
-        return scene.particles.kernel.visit_sharing_muller(Visit(&scene, args, &label));
+        return scene.particles.kernel.visit_sharing_muller(Visit(&scene, args, &label, out));
     }
     let scene = Scene::parse(&text, &source)?;
     let label = scene.name_or(&label).to_string();
     match scene.dimension {
-        1 => report(args, &label, liquid_state::<1>(&scene)?),
-        2 => report(args, &label, liquid_state::<2>(&scene)?),
-        3 => report(args, &label, liquid_state::<3>(&scene)?),
+        1 => report(args, &label, liquid_state::<1>(&scene)?, out),
+        2 => report(args, &label, liquid_state::<2>(&scene)?, out),
+        3 => report(args, &label, liquid_state::<3>(&scene)?, out),
         d => bail!("dimension {d}: expected 1, 2 or 3"),
     }
 }
@@ -113,45 +116,49 @@ fn gas_state<K: Kernel, const D: usize>(scene: &GasScene, kernel: K) -> anyhow::
 }
 
 /// Decomposes a state and prints the report.
-fn report<const D: usize>(args: &Args, label: &str, state: State<D>) -> anyhow::Result<()> {
+fn report<const D: usize>(args: &Args, label: &str, state: State<D>, out: &mut impl Write) -> anyhow::Result<()> {
     let reach = state.halo;
     let costs = particle_costs(&state.domain, &state.positions, &state.reach, &state.active)?;
     let grid = KeyGrid::new(&state.domain, reach)?;
     let report = Report::new(&grid, &state.positions, &costs, reach, args.ranks, state.ghost_bytes);
     if args.json {
         let output = Output { scene: label, dimension: D, ghost_bytes: state.ghost_bytes, report: &report };
-        println!("{}", serde_json::to_string(&output)?);
+        writeln!(out, "{}", serde_json::to_string(&output)?)?;
         return Ok(());
     }
     let cells: Vec<String> = report.cells.iter().map(u64::to_string).collect();
-    println!("sph decompose {label}: {D}D, {} particles, {} ranks", report.particles, report.ranks);
-    println!(
+    writeln!(out, "sph decompose {label}: {D}D, {} particles, {} ranks", report.particles, report.ranks)?;
+    writeln!(
+        out,
         "  key grid {} cells of ≥ {reach:.4e} m (z-order), halo {} cell layer{}",
         cells.join(" × "),
         report.layers,
         if report.layers == 1 { "" } else { "s" }
-    );
-    println!("  imbalance (max/mean cost): {:.4}", report.imbalance);
-    println!(
+    )?;
+    writeln!(out, "  imbalance (max/mean cost): {:.4}", report.imbalance)?;
+    writeln!(
+        out,
         "  ghosts: {:.2}% of the particles; {} bytes sent per step in all ({} per ghost); at most {} neighbour ranks",
         100.0 * report.ghost_fraction,
         report.bytes_per_step,
         state.ghost_bytes,
         report.max_neighbour_ranks
-    );
+    )?;
     if report.ranks <= 64 {
-        println!(
+        writeln!(
+            out,
             "  {:>5} {:>10} {:>10} {:>12} {:>10} {:>12}",
             "rank", "owned", "ghosts", "cost", "neighbours", "bytes/step"
-        );
+        )?;
         for r in &report.per_rank {
-            println!(
+            writeln!(
+                out,
                 "  {:>5} {:>10} {:>10} {:>12} {:>10} {:>12}",
                 r.rank, r.owned, r.ghosts, r.cost, r.neighbour_ranks, r.bytes_per_step
-            );
+            )?;
         }
     } else {
-        println!("  (per-rank figures with --json)");
+        writeln!(out, "  (per-rank figures with --json)")?;
     }
     Ok(())
 }

@@ -41,8 +41,11 @@ pub struct Request {
 }
 
 /// Runs `request` on one rank of `comm` (every rank of the run calls it;
-/// the first writes the files and prints).
-pub fn run_scene(request: &Request, comm: &dyn Communicator) -> anyhow::Result<()> {
+/// the first writes the files and prints). Generic over the communicator
+/// so that the solvers are compiled where a program calls it, not in the
+/// library itself (the Python package and the unit tests need none of it).
+pub fn run_scene<C: Communicator + ?Sized>(request: &Request, comm: &C) -> anyhow::Result<()> {
+    let comm = &comm as &dyn Communicator;
     let read = match &request.restart {
         Some(path) => RunState::read(path).map(Some).map_err(anyhow::Error::from),
         None => Ok(None),

@@ -24,7 +24,13 @@ use std::time::Instant;
 use summary::{Conserved, Reference};
 
 /// Runs a gas scene.
-pub fn run(scene: &GasScene, job: Job, state: Option<RunState>, comm: &dyn Communicator) -> anyhow::Result<()> {
+pub fn run<C: Communicator + ?Sized>(
+    scene: &GasScene,
+    job: Job,
+    state: Option<RunState>,
+    comm: &C,
+) -> anyhow::Result<()> {
+    let comm = &comm as &dyn Communicator;
     struct Visit<'a> {
         scene: &'a GasScene,
         job: Job<'a>,

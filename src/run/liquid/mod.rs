@@ -348,7 +348,8 @@ impl<C: Communicator, const D: usize> Sampler<Distributed<'_, C, D>, Output<'_, 
 }
 
 /// Runs a liquid scene on one rank of `comm`.
-pub fn run(scene: &Scene, job: Job, state: Option<RunState>, comm: &dyn Communicator) -> anyhow::Result<()> {
+pub fn run<C: Communicator + ?Sized>(scene: &Scene, job: Job, state: Option<RunState>, comm: &C) -> anyhow::Result<()> {
+    let comm = &comm as &dyn Communicator;
     match scene.dimension {
         1 => run_in::<1>(scene, job, state, comm),
         2 => run_in::<2>(scene, job, state, comm),
