@@ -35,6 +35,9 @@ pub(crate) struct Link<'c, C: Communicator, const D: usize> {
     pub reach: f64,
     /// Owned particles while ghosts are attached.
     pub owned: usize,
+    /// How many of the attached ghosts came from each rank of the halo's
+    /// `receive_from`, in that order.
+    pub ghosts_from: Vec<usize>,
     /// The imbalance the last rebalance reached, by its own costs.
     pub reached: f64,
 }
@@ -54,7 +57,7 @@ impl<'c, C: Communicator, const D: usize> Link<'c, C, D> {
             partition
         };
         let halo = Halo { send: Vec::new(), receive_from: Vec::new() };
-        Self { comm, grid, partition, halo, reach, owned: 0, reached: 1.0 }
+        Self { comm, grid, partition, halo, reach, owned: 0, ghosts_from: Vec::new(), reached: 1.0 }
     }
 
     /// Appends ghosts after the owned particles; first sends every particle
@@ -68,11 +71,12 @@ impl<'c, C: Communicator, const D: usize> Link<'c, C, D> {
             set.set_whole(Some(whole(self.comm, set.positions())));
         }
         self.owned = set.len();
-        let mut ghosts = 0;
+        self.ghosts_from.clear();
         for message in self.halo.receive(self.comm, set) {
-            ghosts += fields::unpack(set, &message);
+            let count = fields::unpack(set, &message);
+            self.ghosts_from.push(count);
         }
-        set.set_ghosts(ghosts);
+        set.set_ghosts(self.ghosts_from.iter().sum());
     }
 
     /// The halo of the owned particles of `set` (no ghosts attached) for the
@@ -99,6 +103,26 @@ impl<'c, C: Communicator, const D: usize> Link<'c, C, D> {
         let mut at = self.owned;
         for message in messages {
             at += fields::unpack_field_at(field.reborrow(), at, &message);
+        }
+    }
+
+    /// The reverse of [`share_field`](Self::share_field): each ghost's value
+    /// of `values` (owned entries, then the ghosts') goes back to its owner,
+    /// which keeps the smaller of its own and every returned one (collective).
+    pub fn return_min(&self, values: &mut [f64]) {
+        let mut at = self.owned;
+        let mut send = Vec::with_capacity(self.ghosts_from.len());
+        for (&rank, &count) in self.halo.receive_from.iter().zip(&self.ghosts_from) {
+            send.push((rank, encode(&values[at..at + count])));
+            at += count;
+        }
+        let sources: Vec<usize> = self.halo.send.iter().map(|(rank, _)| *rank).collect();
+        let received = self.comm.exchange(send, &sources);
+        for ((_, indices), message) in self.halo.send.iter().zip(received) {
+            let returned: Vec<f64> = decode(&message);
+            for (&i, value) in indices.iter().zip(returned) {
+                values[i] = values[i].min(value);
+            }
         }
     }
 

@@ -32,6 +32,8 @@ impl GasSettings {
             balsara: g.balsara,
             conductivity: g.conductivity,
             entropy: g.entropy,
+            time_bins: g.time_bins,
+            limiter: g.limiter,
             gravity: scene
                 .gravity
                 .as_ref()

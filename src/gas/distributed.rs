@@ -38,6 +38,9 @@ pub(crate) trait GasRanks<K: Kernel, const D: usize> {
     fn share(&mut self, gas: &mut GasSimulation<K, D>);
     /// Copies the owners' values of one array into its ghost entries.
     fn share_field(&mut self, field: FieldMut<'_, D>);
+    /// Each ghost's value of `values` back to its owner, which keeps the
+    /// smallest (collective).
+    fn return_min(&mut self, values: &mut [f64]);
     /// Drops the ghosts.
     fn detach_ghosts(&mut self, gas: &mut GasSimulation<K, D>);
     /// Element-wise maxima over the ranks.
@@ -57,6 +60,7 @@ impl<K: Kernel, const D: usize> GasRanks<K, D> for OneRank {
     }
     fn share(&mut self, _gas: &mut GasSimulation<K, D>) {}
     fn share_field(&mut self, _field: FieldMut<'_, D>) {}
+    fn return_min(&mut self, _values: &mut [f64]) {}
     fn detach_ghosts(&mut self, _gas: &mut GasSimulation<K, D>) {}
     fn max(&self, _values: &mut [f64]) {}
     fn agree_on(&self, local: Result<(), GasError>) -> Result<(), GasError> {
@@ -90,6 +94,10 @@ impl<C: Communicator, K: Kernel, const D: usize> GasRanks<K, D> for Link<'_, C, 
 
     fn share_field(&mut self, field: FieldMut<'_, D>) {
         Link::share_field(self, field);
+    }
+
+    fn return_min(&mut self, values: &mut [f64]) {
+        Link::return_min(self, values);
     }
 
     fn detach_ghosts(&mut self, gas: &mut GasSimulation<K, D>) {
@@ -127,8 +135,9 @@ impl<C: Communicator, K: Kernel, const D: usize> GasRanks<K, D> for Link<'_, C, 
 
 /// Every per-particle array of a gas: what reordering permutes, what
 /// travels with a particle to another rank, and, by their roles, what
-/// checkpoints and frames hold (the predicted values, the curl and the
-/// potentials are rebuilt by the step that reads them).
+/// checkpoints and frames hold (the predicted values and the potentials
+/// are rebuilt by the step that reads them, the steps' ticks at each span's
+/// start).
 macro_rules! gas_fields {
     ($gas:expr, $field:ident, $($r:tt)*) => {{
         let g = $($r)* *$gas;
@@ -147,7 +156,7 @@ macro_rules! gas_fields {
             entry("pressure", Roles::SHOWN, $field::Scalar($($r)* g.pressure)),
             entry("sound_speed", Roles::STATE, $field::Scalar($($r)* g.sound_speed)),
             entry("divergence", Roles::STATE, $field::Scalar($($r)* g.divergence)),
-            entry("curl", Roles::TRAVELS, $field::Scalar($($r)* g.curl)),
+            entry("curl", Roles::STATE, $field::Scalar($($r)* g.curl)),
             entry("potential", Roles::TRAVELS, $field::Scalar($($r)* g.potential)),
             entry("energy_rate", Roles::STATE, $field::Scalar($($r)* g.rates.energy)),
             entry("heating_rate", Roles::STATE, $field::Scalar($($r)* g.rates.heating)),
@@ -157,7 +166,12 @@ macro_rules! gas_fields {
             entry("predicted_alpha", Roles::TRAVELS, $field::Scalar($($r)* g.predicted.alpha)),
             entry("id", Roles::SHOWN, $field::Integer($($r)* p.id)),
             entry("fixed", Roles::FRAMES, $field::Flag($($r)* p.fixed)),
+            entry("step_start", Roles::TRAVELS, $field::Integer($($r)* g.step_start)),
+            entry("step_ticks", Roles::TRAVELS, $field::Integer($($r)* g.step_ticks)),
         ];
+        // Inactive neighbours' terms are read on a substep: a restart needs them.
+        let softening = if g.settings.gravity.is_some() { Roles::STATE } else { Roles::TRAVELS };
+        fields.push(entry("softening_term", softening, $field::Scalar($($r)* g.softening_term)));
         if g.settings.entropy {
             fields.push(entry("entropy", Roles::STATE, $field::Scalar($($r)* g.entropy)));
         }

@@ -3,17 +3,28 @@
 //! dissipation with switches, as Phantom and SWIFT's SPH schemes run it
 //! (Price 2012, J. Comput. Phys. 231, 759, the formulation followed here).
 //!
-//! One step, kick–drift–kick leapfrog with a global time step:
+//! Kick–drift–kick leapfrog with individual time steps in power-of-two bins
+//! ([`crate::integrate::time_bins`], with the limiter of
+//! [`crate::integrate::saitoh_makino2009`]; one bin is a
+//! global step). One span, from one synchronisation point to the next:
 //! ```text
-//! [x, v, u, α and their rates at t]
-//!   ─► dt = min(cfl h_i/v_sig,i, ¼ √(h_i/|a_i|))
-//!   ─► kick ½ dt: v, u, α
-//!   ─► drift dt: x
-//!   ─► rates at x(t+dt) with v, u, α predicted to t + dt:
-//!        h_i, ρ_i, Ω_i (springel_hernquist2002) ─► P = (γ−1)ρu, c = √(γP/ρ)
-//!        ─► ∇·v, |∇×v| ─► accelerations, du/dt, dα/dt
-//!   ─► kick ½ dt: v, u, α
+//! [x, v, u, α and their rates at t, every particle due]
+//!   ─► each particle's step: the longest power-of-two fraction of the span within
+//!        min(cfl h_i/v_sig,i, force √(h_i/|a_i|), cfl u_i/|du_i/dt| where it cools)
+//!   ─► kick ½ step: v, u, α
+//!   ─► substeps, to where the earliest step ends:
+//!        drift every particle: x += v δt, ρ and h predicted by its ∇·v
+//!        predict v, u, α of every particle to now
+//!        for the particles due now: h_i, ρ_i, Ω_i (springel_hernquist2002)
+//!          ─► P = (γ−1)ρu, c = √(γP/ρ) ─► ∇·v, |∇×v| ─► accelerations, du/dt, dα/dt
+//!          ─► kick ½ step: v, u, α ─► the next step, limited to 2^limiter times any
+//!             neighbour's; neighbours stepping longer are woken
+//!          ─► kick ½ step
 //! ```
+//! The signal speed of the Courant condition is Phantom's (Price et al.
+//! 2018), `v_sig,i = max_j (max(c_i, c_j) − 2 min(0, v_ij·r̂_ij))`, with the
+//! neighbour's sound speed so that gas ahead of a shock steps as the shocked
+//! gas does.
 //! The pair terms, with `F_ij(h) ` the kernel's `dW/dr` at smoothing length
 //! `h` (`∇_i W = r̂_ij F`), over neighbours within `max(H_i, H_j)`:
 //! ```text
@@ -45,9 +56,13 @@ mod state;
 use crate::comm::OneRank;
 use crate::domain::Domain;
 use crate::fields::FieldMut;
+pub use crate::integrate::time_bins::{DEFAULT_LIMITER, DEFAULT_TIME_BINS, MAX_TIME_BINS};
+use crate::integrate::{saitoh_makino2009, time_bins};
 use crate::kernels::{Kernel, ScaledKernel};
 use crate::math::Vector;
-use crate::neighbours::{NeighbourLists, Reach, SearchError, Whole, fill_adaptive_lists_in_levels};
+use crate::neighbours::{
+    NeighbourLists, Reach, SearchError, Whole, fill_adaptive_lists_in_levels, fill_symmetric_lists_of_rows,
+};
 use crate::physics::springel_hernquist2002::{
     self as grad_h, Among, SUPPORT_PER_H, SmoothingLengthError, SmoothingLengthSettings, Unsolved,
 };
@@ -85,6 +100,12 @@ pub struct GasSettings {
     pub entropy: bool,
     /// Self-gravity (3D), or none.
     pub gravity: Option<SelfGravity>,
+    /// The number of power-of-two time bins of individual time steps (1: one
+    /// global step), see [`crate::integrate::time_bins`].
+    pub time_bins: u32,
+    /// The limiter's level difference: a particle's step is at most
+    /// `2^limiter` times its neighbours' ([`crate::integrate::saitoh_makino2009`]).
+    pub limiter: u32,
 }
 
 /// Self-gravity of a gas: the tree's forces, softened by each particle's
@@ -112,6 +133,8 @@ impl Default for GasSettings {
             conductivity: 1.0,
             entropy: false,
             gravity: None,
+            time_bins: DEFAULT_TIME_BINS,
+            limiter: DEFAULT_LIMITER,
         }
     }
 }
@@ -233,6 +256,19 @@ pub struct GasSimulation<K: Kernel, const D: usize> {
     /// The gravitational potentials `Φ_i` per unit mass, with `G` and the
     /// particle's own kernel (zero without self-gravity).
     pub potential: Vec<f64>,
+    /// The adaptive-softening terms `ζ_i/Ω_i` (with self-gravity).
+    softening_term: Vec<f64>,
+    /// Each particle's current step: its first tick in the span, and its
+    /// length in ticks (both 0 between spans, when every particle is due).
+    step_start: Vec<u64>,
+    step_ticks: Vec<u64>,
+    /// What the last span did, over every rank.
+    pub last_span: SpanReport,
+    /// The particle updates since this simulation began (or was restored),
+    /// over every rank.
+    pub updates: u64,
+    /// The substeps since this simulation began (or was restored).
+    pub substeps: u64,
     /// The softened gravity of the kernel (with self-gravity).
     softening: Option<std::sync::Arc<crate::gravity::Softening>>,
     rates: Rates<D>,
@@ -249,6 +285,18 @@ pub struct GasSimulation<K: Kernel, const D: usize> {
     pub time: f64,
     /// Steps taken.
     pub steps: u64,
+}
+
+/// What one span of individual time steps did, over every rank.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SpanReport {
+    /// The moving particles of each bin at the span's start (bin 0 steps the
+    /// whole span, bin `k` a `2^−k` of it).
+    pub occupancy: Vec<u64>,
+    /// The substeps.
+    pub substeps: u64,
+    /// The particle updates (moving particles whose forces were computed).
+    pub updates: u64,
 }
 
 /// The rates of every particle.
@@ -353,6 +401,12 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
             curl: vec![0.0; n],
             entropy: Vec::new(),
             potential: vec![0.0; n],
+            softening_term: vec![0.0; n],
+            step_start: vec![0; n],
+            step_ticks: vec![0; n],
+            last_span: SpanReport::default(),
+            updates: 0,
+            substeps: 0,
             softening: settings.gravity.map(|_| std::sync::Arc::new(crate::gravity::Softening::new(kernel))),
             rates: Rates::zeros(n),
             predicted: Predicted::default(),
@@ -401,12 +455,14 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
     /// viscosities (in one process), and in the entropy variant `A_i` from
     /// `u_i` and `ρ_i`.
     fn rates_of_current_state(&mut self) -> Result<(), GasError> {
+        self.step_start.fill(0);
+        self.step_ticks.fill(0);
         self.predicted = Predicted {
             velocity: self.particles.velocity.clone(),
             thermal: self.particles.internal_energy.clone(),
             alpha: self.alpha.clone(),
         };
-        self.compute_rates(Thermal::Energy, &mut OneRank)?;
+        self.compute_rates(Thermal::Energy, &mut OneRank, 0)?;
         if self.settings.entropy {
             let g = self.settings.gamma;
             let u = &self.particles.internal_energy;
@@ -436,44 +492,51 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
         &self.domain
     }
 
-    /// The next time step, at most what is left to `end_time`.
+    /// The longest step particle `i`'s own criteria allow (infinite for a
+    /// fixed particle): the Courant condition on its signal speed, the force
+    /// condition, and, where it cools, a `cfl` fraction of its cooling time.
+    fn desired_dt(&self, i: usize) -> f64 {
+        let (s, p, r) = (&self.settings, &self.particles, &self.rates);
+        if p.fixed[i] {
+            return f64::INFINITY;
+        }
+        let h = p.smoothing_length[i];
+        let courant = if r.signal[i] > 0.0 { s.cfl * h / r.signal[i] } else { f64::INFINITY };
+        let a = r.acceleration[i].norm();
+        let force = if a > 0.0 { s.force * (h / a).sqrt() } else { f64::INFINITY };
+        let cooling = if r.energy[i] < 0.0 { s.cfl * p.internal_energy[i] / -r.energy[i] } else { f64::INFINITY };
+        courant.min(force).min(cooling)
+    }
+
+    /// The smallest of `values` over the ranks.
+    fn smallest(ranks: &dyn GasRanks<K, D>, value: f64) -> f64 {
+        let mut negative = [-value];
+        ranks.max(&mut negative);
+        -negative[0]
+    }
+
+    /// The next span (see [`crate::integrate::time_bins`]): with one bin, the global step.
     pub fn next_dt(&self, end_time: f64) -> f64 {
-        self.next_dt_with(end_time, &OneRank)
+        self.next_span(end_time, &OneRank)
     }
 
     /// [`next_dt`](Self::next_dt) over every rank's particles.
-    fn next_dt_with(&self, end_time: f64, ranks: &dyn GasRanks<K, D>) -> f64 {
-        let s = &self.settings;
-        let p = &self.particles;
-        let r = &self.rates;
-        let dt = (0..p.len())
-            .filter(|&i| !p.fixed[i])
-            .map(|i| {
-                let h = p.smoothing_length[i];
-                let courant = if r.signal[i] > 0.0 { s.cfl * h / r.signal[i] } else { f64::INFINITY };
-                let a = r.acceleration[i].norm();
-                let force = if a > 0.0 { s.force * (h / a).sqrt() } else { f64::INFINITY };
-                courant.min(force)
-            })
-            .fold(f64::INFINITY, f64::min);
-        // The smallest over the ranks, as the largest of the negatives.
-        let mut negative = [-dt];
-        ranks.max(&mut negative);
-        let dt = -negative[0];
-        let left = end_time - self.time;
-        // Land on end_time exactly, without a sliver of a last step.
-        if dt >= left {
-            left
-        } else if dt > 0.5 * left {
-            0.5 * left
-        } else {
-            dt
-        }
+    fn next_span(&self, end_time: f64, ranks: &dyn GasRanks<K, D>) -> f64 {
+        let n = self.particles.len();
+        let desired = (0..n).map(|i| self.desired_dt(i));
+        let (shortest, longest) =
+            desired.filter(|d| d.is_finite()).fold((f64::INFINITY, 0.0f64), |(lo, hi), d| (lo.min(d), hi.max(d)));
+        let shortest = Self::smallest(ranks, shortest);
+        let mut longest = [longest];
+        ranks.max(&mut longest);
+        // Nothing moves, or nothing limits the step: what is left.
+        let longest = if shortest.is_finite() { longest[0] } else { f64::INFINITY };
+        time_bins::span(shortest, longest, self.settings.time_bins, end_time - self.time)
     }
 
-    /// One kick–drift–kick step towards `end_time`; returns the step taken.
-    /// Runs on a worker of the current rayon pool (the caller waits once, not
-    /// once per parallel pass).
+    /// One span of individual time steps towards `end_time` (with one bin, a
+    /// kick–drift–kick step); returns its length. Runs on a worker of the
+    /// current rayon pool (the caller waits once, not once per parallel pass).
     pub fn step(&mut self, end_time: f64) -> Result<f64, GasError> {
         rayon::scope(|_| self.step_with(end_time, &mut OneRank))
     }
@@ -481,62 +544,165 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
     /// [`step`](Self::step) of this rank's particles, with the others'
     /// through `ranks` (collective).
     fn step_with(&mut self, end_time: f64, ranks: &mut dyn GasRanks<K, D>) -> Result<f64, GasError> {
-        let dt = self.next_dt_with(end_time, ranks);
-        if !(dt > 0.0 && dt.is_finite()) {
-            return Err(GasError::Unphysical { time: self.time, what: format!("the time step is {dt}") });
+        let span = self.next_span(end_time, ranks);
+        if !(span > 0.0 && span.is_finite()) {
+            return Err(GasError::Unphysical { time: self.time, what: format!("the time step is {span}") });
         }
-        let half = 0.5 * dt;
-        let (lo, hi) = (self.settings.alpha_min, self.settings.alpha_max);
-        let switch = self.settings.switch;
-        let entropy = self.settings.entropy;
+        let bins = self.settings.time_bins;
+        let total = 1u64 << (bins - 1);
+        let tick = span / total as f64;
+        // Every particle is due: its first step of the span, and its opening kick.
+        let n = self.particles.len();
+        let mut occupancy = vec![0.0; bins as usize];
+        for i in 0..n {
+            self.step_start[i] = 0;
+            self.step_ticks[i] = 0;
+            if !self.particles.fixed[i] {
+                let ticks = time_bins::next_ticks(self.desired_dt(i), tick, 0, total);
+                self.step_ticks[i] = ticks;
+                occupancy[time_bins::bin_of(ticks, total)] += 1.0;
+            }
+        }
+        self.kick_opening((0..n).collect(), tick);
+        let mut report = SpanReport { occupancy: sum_over_ranks(ranks, occupancy), ..Default::default() };
+        let mut updates = 0u64;
+        let mut now = 0u64;
+        while now < total {
+            let p = &self.particles;
+            let due = (0..p.len()).filter(|&i| !p.fixed[i]).map(|i| self.step_start[i] + self.step_ticks[i]).min();
+            let next = Self::smallest(ranks, due.map_or(total as f64, |t| t as f64)) as u64;
+            self.drift((next - now) as f64 * tick);
+            now = next;
+            self.predict(now, tick);
+            let p = &self.particles;
+            let lost = (0..p.len()).find(|&i| !p.position[i].is_finite()).map(|i| GasError::Unphysical {
+                time: self.time + now as f64 * tick,
+                what: format!("particle {} is at {:?}", p.id[i], p.position[i]),
+            });
+            ranks.agree_on(lost.map_or(Ok(()), Err))?;
+            updates += self.substep(now, total, tick, ranks)?;
+            report.substeps += 1;
+        }
+        report.updates = sum_over_ranks(ranks, vec![updates as f64])[0];
+        self.updates += report.updates;
+        self.substeps += report.substeps;
+        self.last_span = report;
+        self.time += span;
+        self.steps += 1;
+        Ok(span)
+    }
+
+    /// Moves every moving particle by `v dt` (the velocity of its opening
+    /// kick), and predicts its density and smoothing length by its last
+    /// `∇·v`, `dρ/dt = −ρ ∇·v` with `ρ h^D` held (as GADGET and SWIFT drift
+    /// them): what its neighbours read until it is due, and the first guess
+    /// of its next smoothing length.
+    fn drift(&mut self, dt: f64) {
+        let p = &mut self.particles;
+        for i in 0..p.len() {
+            if !p.fixed[i] {
+                p.position[i] = self.domain.wrap(p.position[i] + p.velocity[i] * dt);
+                let compression = (-self.divergence[i] * dt).exp();
+                self.density[i] *= compression;
+                p.smoothing_length[i] /= compression.powf(1.0 / D as f64);
+            }
+        }
+    }
+
+    /// The velocities, thermal variables and viscosities of every particle
+    /// predicted to tick `now` from their opening kicks: at a step's end, what
+    /// its closing kick will start from.
+    fn predict(&mut self, now: u64, tick: f64) {
+        let (lo, hi, switch) = (self.settings.alpha_min, self.settings.alpha_max, self.settings.switch);
         let n = self.particles.len();
         let thermal_rates: Vec<f64> = (0..n).map(|i| self.thermal_rate(i)).collect();
-        // Kick ½ dt, drift dt, and the predicted v, thermal variable, α at t + dt.
+        let p = &self.particles;
+        let thermal = if self.settings.entropy { &self.entropy } else { &p.internal_energy };
         let mut predicted =
-            Predicted { velocity: vec![Vector::zeros(); n], thermal: vec![0.0; n], alpha: self.alpha.clone() };
-        {
-            let p = &mut self.particles;
-            let acceleration = &self.rates.acceleration;
-            let alpha_rate = &self.rates.alpha;
-            let thermal = if entropy { &mut self.entropy } else { &mut p.internal_energy };
-            for i in 0..n {
-                if p.fixed[i] {
-                    predicted.velocity[i] = p.velocity[i];
-                    predicted.thermal[i] = thermal[i];
-                    continue;
-                }
-                p.velocity[i] += acceleration[i] * half;
-                thermal[i] += thermal_rates[i] * half;
-                p.position[i] = self.domain.wrap(p.position[i] + p.velocity[i] * dt);
-                predicted.velocity[i] = p.velocity[i] + acceleration[i] * half;
-                predicted.thermal[i] = thermal[i] + thermal_rates[i] * half;
-                if switch {
-                    self.alpha[i] = (self.alpha[i] + alpha_rate[i] * half).clamp(lo, hi);
-                    predicted.alpha[i] = (self.alpha[i] + alpha_rate[i] * half).clamp(lo, hi);
-                }
+            Predicted { velocity: p.velocity.clone(), thermal: thermal.clone(), alpha: self.alpha.clone() };
+        for i in (0..n).filter(|&i| !p.fixed[i]) {
+            let length = self.step_ticks[i] as f64 * tick;
+            let lead = (now - self.step_start[i]) as f64 * tick - 0.5 * length;
+            predicted.velocity[i] += self.rates.acceleration[i] * lead;
+            predicted.thermal[i] += thermal_rates[i] * lead;
+            if switch {
+                predicted.alpha[i] = (self.alpha[i] + self.rates.alpha[i] * lead).clamp(lo, hi);
             }
         }
         self.predicted = predicted;
-        let p = &self.particles;
-        let lost = (0..n).find(|&i| !p.position[i].is_finite()).map(|i| GasError::Unphysical {
-            time: self.time + dt,
-            what: format!("particle {} is at {:?}", p.id[i], p.position[i]),
-        });
-        ranks.agree_on(lost.map_or(Ok(()), Err))?;
-        self.compute_rates(if entropy { Thermal::Entropy } else { Thermal::Energy }, ranks)?;
-        // The particles of this rank now (some may have moved to another).
-        let n = self.particles.len();
-        let thermal_rates: Vec<f64> = (0..n).map(|i| self.thermal_rate(i)).collect();
-        let g = self.settings.gamma;
-        let p = &mut self.particles;
+    }
+
+    /// The opening half kicks of the particles `starting` (moving ones, whose
+    /// `step_ticks` are set): `v`, the thermal variable and `α` by half their
+    /// step's rates.
+    fn kick_opening(&mut self, starting: Vec<usize>, tick: f64) {
+        let (lo, hi, switch) = (self.settings.alpha_min, self.settings.alpha_max, self.settings.switch);
+        for i in starting {
+            if self.particles.fixed[i] {
+                continue;
+            }
+            let half = 0.5 * (self.step_ticks[i] as f64 * tick);
+            let rate = self.thermal_rate(i);
+            self.particles.velocity[i] += self.rates.acceleration[i] * half;
+            if self.settings.entropy {
+                self.entropy[i] += rate * half;
+            } else {
+                self.particles.internal_energy[i] += rate * half;
+            }
+            if switch {
+                self.alpha[i] = (self.alpha[i] + self.rates.alpha[i] * half).clamp(lo, hi);
+            }
+        }
+    }
+
+    /// One substep at tick `now` (collective): the rates of the particles due
+    /// now, their closing kicks, their next steps under the limiter (which
+    /// may wake neighbours), and their opening kicks. Returns the moving
+    /// particles updated on this rank.
+    fn substep(&mut self, now: u64, total: u64, tick: f64, ranks: &mut dyn GasRanks<K, D>) -> Result<u64, GasError> {
+        let thermal = if self.settings.entropy { Thermal::Entropy } else { Thermal::Energy };
+        let mut largest_h = [self.particles.smoothing_length.iter().copied().fold(0.0, f64::max)];
+        ranks.max(&mut largest_h);
+        ranks.attach_ghosts(self, grad_h::first_reach(largest_h[0]));
+        let computed = self.rates_among_ghosts(thermal, ranks, now);
+        let result = match ranks.agree_on(computed) {
+            Ok(()) => {
+                let closed = self.close_and_reopen(now, total, tick, ranks);
+                let updated = *closed.as_ref().unwrap_or(&0);
+                ranks.agree_on(closed.map(|_| ())).map(|()| updated)
+            }
+            Err(e) => Err(e),
+        };
+        ranks.detach_ghosts(self);
+        result
+    }
+
+    /// With the ghosts attached, after the rates of tick `now`: closes the
+    /// steps that end now, and opens the next ones (see [`substep`](Self::substep)).
+    fn close_and_reopen(
+        &mut self,
+        now: u64,
+        total: u64,
+        tick: f64,
+        ranks: &mut dyn GasRanks<K, D>,
+    ) -> Result<u64, GasError> {
+        let owned = self.particles.len() - self.ghosts;
+        let due: Vec<usize> = (0..owned)
+            .filter(|&i| !self.particles.fixed[i] && self.step_start[i] + self.step_ticks[i] == now)
+            .collect();
+        let (lo, hi, switch) = (self.settings.alpha_min, self.settings.alpha_max, self.settings.switch);
+        let (g, entropy) = (self.settings.gamma, self.settings.entropy);
         let mut failure = None;
-        for i in (0..n).filter(|&i| !p.fixed[i]) {
+        for &i in &due {
+            let half = 0.5 * (self.step_ticks[i] as f64 * tick);
+            let rate = self.thermal_rate(i);
+            let p = &mut self.particles;
             p.velocity[i] += self.rates.acceleration[i] * half;
             if entropy {
-                self.entropy[i] += thermal_rates[i] * half;
+                self.entropy[i] += rate * half;
                 p.internal_energy[i] = self.entropy[i] * self.density[i].powf(g - 1.0) / (g - 1.0);
             } else {
-                p.internal_energy[i] += thermal_rates[i] * half;
+                p.internal_energy[i] += rate * half;
             }
             if switch {
                 self.alpha[i] = (self.alpha[i] + self.rates.alpha[i] * half).clamp(lo, hi);
@@ -544,7 +710,7 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
             let finite = p.velocity[i].is_finite() && p.position[i].is_finite();
             if !(finite && p.internal_energy[i] > 0.0) && failure.is_none() {
                 failure = Some(GasError::Unphysical {
-                    time: self.time + dt,
+                    time: self.time + now as f64 * tick,
                     what: format!(
                         "particle {} has internal energy {} and velocity {:?}",
                         p.id[i], p.internal_energy[i], p.velocity[i]
@@ -552,10 +718,53 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
                 });
             }
         }
-        ranks.agree_on(failure.map_or(Ok(()), Err))?;
-        self.time += dt;
-        self.steps += 1;
-        Ok(dt)
+        if let Some(e) = failure {
+            return Err(e);
+        }
+        let updated = due.len() as u64;
+        if now == total {
+            return Ok(updated);
+        }
+        // The next steps by each particle's criteria, then the limiter: what
+        // every due particle allows its neighbours, the ghosts' back to their owners.
+        let next: Vec<u64> = due.iter().map(|&i| time_bins::next_ticks(self.desired_dt(i), tick, now, total)).collect();
+        let mut allowed = vec![f64::INFINITY; self.particles.len()];
+        let levels = self.settings.limiter;
+        for (&i, &ticks) in due.iter().zip(&next) {
+            let most = saitoh_makino2009::allowed_for_neighbours(ticks, levels) as f64;
+            for &j in self.lists.neighbours(i) {
+                let j = j as usize;
+                allowed[j] = allowed[j].min(most);
+            }
+        }
+        ranks.return_min(&mut allowed);
+        for (&i, &ticks) in due.iter().zip(&next) {
+            self.step_start[i] = now;
+            self.step_ticks[i] = if allowed[i] < ticks as f64 { allowed[i] as u64 } else { ticks };
+        }
+        self.kick_opening(due, tick);
+        // Woken particles: their steps end sooner, their opening kicks shrink to match.
+        for i in (0..owned).filter(|&i| !self.particles.fixed[i] && allowed[i].is_finite()) {
+            let (start, ticks) = (self.step_start[i], self.step_ticks[i]);
+            if start == now {
+                continue;
+            }
+            if let Some(end) = saitoh_makino2009::woken_end(start, ticks, now, allowed[i] as u64) {
+                let taken_back = 0.5 * ((start + ticks - end) as f64 * tick);
+                let rate = self.thermal_rate(i);
+                self.particles.velocity[i] -= self.rates.acceleration[i] * taken_back;
+                if entropy {
+                    self.entropy[i] -= rate * taken_back;
+                } else {
+                    self.particles.internal_energy[i] -= rate * taken_back;
+                }
+                if switch {
+                    self.alpha[i] = (self.alpha[i] - self.rates.alpha[i] * taken_back).clamp(lo, hi);
+                }
+                self.step_ticks[i] = end - start;
+            }
+        }
+        Ok(updated)
     }
 
     /// `(kinetic, thermal)` energy of the moving particles.
@@ -588,20 +797,30 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
     /// positions with the predicted velocities, thermal variables and
     /// viscosities: this rank's particles, with ghosts of the others' present
     /// while they are computed (collective).
-    fn compute_rates(&mut self, thermal: Thermal, ranks: &mut dyn GasRanks<K, D>) -> Result<(), GasError> {
+    fn compute_rates(&mut self, thermal: Thermal, ranks: &mut dyn GasRanks<K, D>, now: u64) -> Result<(), GasError> {
         // The ghosts cover the first round of the smoothing-length search.
         let mut largest_h = [self.particles.smoothing_length.iter().copied().fold(0.0, f64::max)];
         ranks.max(&mut largest_h);
         ranks.attach_ghosts(self, grad_h::first_reach(largest_h[0]));
-        let result = self.rates_among_ghosts(thermal, ranks);
+        let result = self.rates_among_ghosts(thermal, ranks, now);
         ranks.detach_ghosts(self);
         ranks.agree_on(result)
     }
 
-    /// [`compute_rates`](Self::compute_rates) with the ghosts attached.
-    fn rates_among_ghosts(&mut self, thermal: Thermal, ranks: &mut dyn GasRanks<K, D>) -> Result<(), GasError> {
+    /// [`compute_rates`](Self::compute_rates) with the ghosts attached, of
+    /// the particles due at tick `now` (and the fixed ones, whose densities
+    /// their neighbours read); the others keep theirs.
+    fn rates_among_ghosts(
+        &mut self,
+        thermal: Thermal,
+        ranks: &mut dyn GasRanks<K, D>,
+        now: u64,
+    ) -> Result<(), GasError> {
         let s = self.settings;
         let owned = self.particles.len() - self.ghosts;
+        let rows: Vec<usize> =
+            (0..owned).filter(|&i| self.particles.fixed[i] || self.step_start[i] + self.step_ticks[i] == now).collect();
+        let every = rows.len() == owned;
         let found = loop {
             let solved = {
                 let p = &self.particles;
@@ -611,7 +830,14 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
                     gather.max(&mut value);
                     value[0]
                 };
-                let among = Among { owned, ids: &p.id, whole: self.whole, reach: ranks.reach(), largest: &largest };
+                let among = Among {
+                    owned,
+                    rows: if every { None } else { Some(&rows) },
+                    ids: &p.id,
+                    whole: self.whole,
+                    reach: ranks.reach(),
+                    largest: &largest,
+                };
                 grad_h::solve_among(
                     self.kernel,
                     s.smoothing,
@@ -631,9 +857,11 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
                 Err(Unsolved::Elsewhere) => return Err(GasError::Elsewhere),
             }
         };
-        self.particles.smoothing_length[..owned].copy_from_slice(&found.h);
-        self.density[..owned].copy_from_slice(&found.density);
-        self.omega[..owned].copy_from_slice(&found.omega);
+        for &i in &rows {
+            self.particles.smoothing_length[i] = found.h[i];
+            self.density[i] = found.density[i];
+            self.omega[i] = found.omega[i];
+        }
         // The ghosts' smoothing lengths, densities and factors, from their owners.
         ranks.share(self);
         let g = s.gamma;
@@ -652,17 +880,31 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
         let radii: Vec<f64> = p.smoothing_length.iter().map(|h| SUPPORT_PER_H * h).collect();
         let mut largest = [radii[..owned].iter().copied().fold(0.0, f64::max)];
         ranks.max(&mut largest);
-        let listed = fill_adaptive_lists_in_levels(
-            &self.domain,
-            &p.position,
-            &p.id,
-            self.whole,
-            &radii,
-            largest[0],
-            Reach::Symmetric,
-            owned,
-            &mut self.lists,
-        );
+        let listed = if every {
+            fill_adaptive_lists_in_levels(
+                &self.domain,
+                &p.position,
+                &p.id,
+                self.whole,
+                &radii,
+                largest[0],
+                Reach::Symmetric,
+                owned,
+                &mut self.lists,
+            )
+        } else {
+            fill_symmetric_lists_of_rows(
+                &self.domain,
+                &p.position,
+                &p.id,
+                self.whole,
+                &radii,
+                largest[0],
+                &rows,
+                owned,
+                &mut self.lists,
+            )
+        };
         // Every rank searches the same radius over finite positions: all
         // succeed or all fail alike.
         listed.map_err(GasError::Search)?;
@@ -689,11 +931,13 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
             constant: 0.0,
         };
         // ∇·v and |∇×v| first: the limiter of the viscosity needs them.
-        let gradients: Vec<(f64, f64)> = (0..owned).into_par_iter().map(|i| pass.velocity_gradients(i)).collect();
-        let total = p.len();
-        let (mut divergence, mut curl): (Vec<f64>, Vec<f64>) = gradients.into_iter().unzip();
-        divergence.resize(total, 0.0);
-        curl.resize(total, 0.0);
+        let gradients: Vec<(f64, f64)> = rows.par_iter().map(|&i| pass.velocity_gradients(i)).collect();
+        let mut divergence = std::mem::take(&mut self.divergence);
+        let mut curl = std::mem::take(&mut self.curl);
+        for (&i, (div, rot)) in rows.iter().zip(gradients) {
+            divergence[i] = div;
+            curl[i] = rot;
+        }
         if s.balsara {
             // The limiter of a pair reads both particles' gradients.
             ranks.share_field(FieldMut::Scalar(&mut divergence));
@@ -702,25 +946,23 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
         pass.divergence = &divergence;
         pass.curl = &curl;
         // The adaptive-softening term of every particle, ghosts' from their owners.
-        let zeta: Vec<f64> = match (s.gravity, &self.softening) {
-            (Some(_), Some(softening)) => {
-                let mut zeta: Vec<f64> =
-                    (0..owned).into_par_iter().map(|i| pass.softening_gradient(i, softening)).collect();
-                zeta.resize(total, 0.0);
-                ranks.share_field(FieldMut::Scalar(&mut zeta));
-                zeta
+        let mut zeta = std::mem::take(&mut self.softening_term);
+        if let (Some(_), Some(softening)) = (s.gravity, &self.softening) {
+            let terms: Vec<f64> = rows.par_iter().map(|&i| pass.softening_gradient(i, softening)).collect();
+            for (&i, term) in rows.iter().zip(terms) {
+                zeta[i] = term;
             }
-            _ => Vec::new(),
-        };
+            ranks.share_field(FieldMut::Scalar(&mut zeta));
+        }
         if let Some(gravity) = s.gravity {
             pass.zeta = &zeta;
             pass.constant = gravity.constant;
         }
         let fixed = &p.fixed;
         let rates: Vec<Rate<D>> =
-            (0..owned).into_par_iter().map(|i| if fixed[i] { Rate::default() } else { pass.rates(i) }).collect();
-        let mut all = Rates::zeros(total);
-        for (i, r) in rates.into_iter().enumerate() {
+            rows.par_iter().map(|&i| if fixed[i] { Rate::default() } else { pass.rates(i) }).collect();
+        let all = &mut self.rates;
+        for (&i, r) in rows.iter().zip(rates) {
             all.acceleration[i] = r.acceleration;
             all.energy[i] = r.energy;
             all.heating[i] = r.heating;
@@ -728,6 +970,10 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
             all.signal[i] = r.signal;
         }
         if let (Some(gravity), Some(softening)) = (s.gravity, &self.softening) {
+            let mut due = vec![false; owned];
+            for &i in &rows {
+                due[i] = true;
+            }
             let field = self_gravity::field(
                 ranks,
                 &p.position[..owned],
@@ -736,19 +982,32 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
                 &p.id[..owned],
                 softening,
                 gravity,
+                &due,
             );
-            for (i, (a, phi)) in field.into_iter().enumerate() {
+            for &i in &rows {
+                let (a, phi) = field[i];
                 if !fixed[i] {
                     all.acceleration[i] += a;
                 }
                 self.potential[i] = phi;
             }
         }
-        self.rates = all;
         self.divergence = divergence;
         self.curl = curl;
+        self.softening_term = zeta;
         Ok(())
     }
+}
+
+/// Element-wise sums of `values` over the ranks (whole numbers, exact).
+fn sum_over_ranks<K: Kernel, const D: usize>(ranks: &dyn GasRanks<K, D>, values: Vec<f64>) -> Vec<u64> {
+    let len = values.len();
+    let (all, _) = ranks.all_gather(values);
+    let mut sums = vec![0u64; len];
+    for (k, v) in all.into_iter().enumerate() {
+        sums[k % len] += v as u64;
+    }
+    sums
 }
 
 fn check_settings(s: &GasSettings) -> Result<(), GasError> {
@@ -768,6 +1027,12 @@ fn check_settings(s: &GasSettings) -> Result<(), GasError> {
     }
     if !(s.conductivity >= 0.0 && s.conductivity.is_finite()) {
         return bad("conductivity", s.conductivity, "≥ 0");
+    }
+    if !(1..=MAX_TIME_BINS).contains(&s.time_bins) {
+        return bad("time_bins", s.time_bins as f64, &format!("1 to {MAX_TIME_BINS}"));
+    }
+    if s.limiter > MAX_TIME_BINS {
+        return bad("limiter", s.limiter as f64, &format!("0 to {MAX_TIME_BINS}"));
     }
     if let Some(g) = s.gravity {
         if !(g.constant > 0.0 && g.constant.is_finite()) {

@@ -118,7 +118,7 @@ impl<K: Kernel, const D: usize> Pass<'_, K, D> {
             let f_mean = 0.5 * (f_i + f_j);
             let rho_mean = 0.5 * (rho_i + self.rho[j]);
             let c_mean = 0.5 * (self.sound[i] + self.sound[j]);
-            signal = signal.max(self.sound[i] + self.sound[j] - 3.0 * w.min(0.0));
+            signal = signal.max(self.sound[i].max(self.sound[j]) - 2.0 * w.min(0.0));
             if w < 0.0 {
                 let h_mean = 0.5 * (h_i + self.h[j]);
                 let mu = h_mean * v_ij.dot(r_ij) / (r * r + 0.01 * h_mean * h_mean);

@@ -32,7 +32,9 @@ use crate::math::Vector;
 const RECORD: usize = 6;
 
 /// The acceleration and potential `Φ_i` (with `G` and the particle's own
-/// kernel) of each of this rank's particles, from every rank's (collective).
+/// kernel) of each of this rank's `active` particles (zero for the others),
+/// from every rank's (collective).
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn field<K: Kernel, const D: usize>(
     ranks: &dyn GasRanks<K, D>,
     position: &[Vector<D>],
@@ -41,6 +43,7 @@ pub(crate) fn field<K: Kernel, const D: usize>(
     id: &[u64],
     softening: &Softening,
     gravity: SelfGravity,
+    active: &[bool],
 ) -> Vec<(Vector<D>, f64)> {
     let n = position.len();
     let mine: Vec<f64> = (0..n)
@@ -61,7 +64,7 @@ pub(crate) fn field<K: Kernel, const D: usize>(
     let x: Vec<Vector<3>> = order.iter().map(|&g| Vector::new([record(g)[0], record(g)[1], record(g)[2]])).collect();
     let m: Vec<f64> = order.iter().map(|&g| record(g)[3]).collect();
     let h: Vec<f64> = order.iter().map(|&g| record(g)[4]).collect();
-    let wanted: Vec<bool> = order.iter().map(|&g| (offset..offset + n).contains(&g)).collect();
+    let wanted: Vec<bool> = order.iter().map(|&g| (offset..offset + n).contains(&g) && active[g - offset]).collect();
     let tree = Tree::new(&x, &m, &h);
     let (acceleration, potential) = tree.field_of(&wanted, softening, gravity.constant, gravity.theta);
     let mut field = vec![(Vector::zeros(), 0.0); n];

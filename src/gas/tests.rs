@@ -79,7 +79,8 @@ fn momentum_to_round_off_and_energy_in_a_periodic_box() {
             p.smoothing_length.push(1.2 / n as f64);
         }
     }
-    let settings = GasSettings { gamma: 5.0 / 3.0, balsara: true, ..Default::default() };
+    // One global step: every pair's terms act on both particles at once.
+    let settings = GasSettings { gamma: 5.0 / 3.0, balsara: true, time_bins: 1, ..Default::default() };
     let mut sim = GasSimulation::new(Cubic, domain, settings, p).unwrap();
     let (m0, e0) = (sim.momentum(), total_energy(&sim));
     run_to(&mut sim, 0.05);
@@ -169,6 +170,35 @@ fn sedov_blast_2d_against_the_similarity_solution() {
     eprintln!("Sedov 2D, dx = {dx}: shock {radius:.4} against {exact:.4}; energy {drift:.2e}; {} steps", sim.steps);
     assert!((radius / exact - 1.0).abs() < 0.04, "shock at {radius}, exact {exact}");
     assert!(drift < 2e-3, "energy changed by {drift:.2e}");
+}
+
+/// Individual time steps against one global step on the 2D blast: the same
+/// shock radius (within 1%), the energy within the same bound, in less than
+/// half the particle updates (a blast's cold outskirts step long).
+#[test]
+fn individual_steps_give_the_global_steps_answer_in_fewer_updates() {
+    let dx = 0.02;
+    let mut runs = Vec::new();
+    for bins in [1, DEFAULT_TIME_BINS] {
+        let mut sim = scene::<2>("sedov-2d", dx);
+        sim.settings.time_bins = bins;
+        let e0 = total_energy(&sim);
+        run_to(&mut sim, 0.1);
+        let radius = sedov_taylor::shock_radius(&sim, Vector::zeros(), 0.5 * dx, 0.5);
+        let drift = (total_energy(&sim) - e0).abs() / e0;
+        eprintln!(
+            "{bins} bins: shock {radius:.4}, energy {drift:.2e}, {} updates, {} substeps",
+            sim.updates, sim.substeps
+        );
+        assert!(drift < 2e-3, "{bins} bins: energy changed by {drift:.2e}");
+        runs.push((radius, sim.updates));
+    }
+    let ((global, global_updates), (individual, individual_updates)) = (runs[0], runs[1]);
+    assert!((individual / global - 1.0).abs() < 0.01, "shock at {individual} against {global}");
+    assert!(
+        individual_updates * 2 < global_updates,
+        "{individual_updates} updates against {global_updates} of a global step"
+    );
 }
 
 /// Sedov–Taylor in 3D in the periodic box at 24³ (the scene's is 64³).
@@ -291,8 +321,8 @@ fn the_entropy_variant_keeps_entropy_where_the_flow_is_adiabatic() {
     };
     let mut sim = GasSimulation::new(Cubic, domain, settings, p).unwrap();
     let (a0, u0) = (sim.entropy.clone(), sim.particles.internal_energy.clone());
-    run_to(&mut sim, 0.05);
-    assert!(sim.steps > 5);
+    run_to(&mut sim, 0.2);
+    assert!(sim.substeps > 5, "{} substeps", sim.substeps);
     assert_eq!(sim.entropy, a0, "A changed in an adiabatic flow");
     assert_ne!(sim.particles.internal_energy, u0, "u follows the density");
     let g = settings.gamma;
@@ -370,7 +400,8 @@ fn self_gravitating_spheres_start_with_the_potential_energy_of_theory() {
 /// pair term is antisymmetric and the momentum is conserved to round-off.
 #[test]
 fn a_self_gravitating_collapse_conserves_energy_and_momentum() {
-    let mut sim = evrard(&["gravity.theta=0"]);
+    // One global step: every pair's terms act on both particles at once.
+    let mut sim = evrard(&["gravity.theta=0", "gas.time_bins=1"]);
     let e0 = sim.total_energy();
     while sim.time < 0.8 {
         sim.step(0.8).unwrap();

@@ -222,6 +222,115 @@ pub fn fill_adaptive_lists_in_levels<const D: usize>(
     Ok(())
 }
 
+/// Symmetric lists (`|r_ij| < max(H_i, H_j)`, in id order) for the particles
+/// `rows` only, of the first `owned` (the others get empty rows): the lists
+/// of the particles active on a substep of individual time steps. A row's
+/// neighbours of smaller or equal reach come from a search at the row's own
+/// level over every particle; those whose reach is the wider, from a search
+/// at each shallower level over that level's particles alone, so no
+/// particle outside the rows is queried. The same lists as
+/// [`fill_adaptive_lists_in_levels`] gives those rows (a test).
+#[allow(clippy::too_many_arguments)]
+pub fn fill_symmetric_lists_of_rows<const D: usize>(
+    domain: &Domain<D>,
+    positions: &[Vector<D>],
+    ids: &[u64],
+    whole: Option<Whole<D>>,
+    radii: &[f64],
+    largest: f64,
+    rows: &[usize],
+    owned: usize,
+    lists: &mut NeighbourLists,
+) -> Result<(), SearchError> {
+    let n = positions.len();
+    assert_eq!(radii.len(), n, "one radius per particle");
+    assert_eq!(ids.len(), n, "one id per particle");
+    assert!(owned <= n, "{owned} rows of {n} particles");
+    let mut found: Vec<Vec<u32>> = vec![Vec::new(); rows.len()];
+    let mut slot = vec![usize::MAX; owned];
+    for (s, &i) in rows.iter().enumerate() {
+        slot[i] = s;
+    }
+    // Each row's own level: every neighbour within the level's radius.
+    let mut deepest_row_level = 0;
+    for_each_level(
+        domain,
+        positions,
+        ids,
+        whole,
+        largest,
+        rows.iter().map(|&i| (i, radii[i])),
+        |search, _, members| {
+            let rows_found: Vec<Vec<u32>> = members
+                .par_iter()
+                .map(|&i| {
+                    let mut row = Vec::new();
+                    search.for_each_neighbour(i, |j, _, r| {
+                        if r < radii[i].max(radii[j]) {
+                            row.push(j as u32);
+                        }
+                    });
+                    row
+                })
+                .collect();
+            for (&i, row) in members.iter().zip(rows_found) {
+                found[slot[i]] = row;
+            }
+        },
+    )?;
+    for &i in rows {
+        deepest_row_level = deepest_row_level.max(level_of(radii[i], largest).0);
+    }
+    // The particles of each level shallower than a row's: those whose reach
+    // may exceed the row's level radius.
+    let mut members: Vec<Vec<usize>> = vec![Vec::new(); LEVELS];
+    for (j, &radius) in radii.iter().enumerate() {
+        let (k, _) = level_of(radius, largest);
+        if k < deepest_row_level {
+            members[k].push(j);
+        }
+    }
+    for (k, level) in members.iter().enumerate() {
+        if level.is_empty() {
+            continue;
+        }
+        let radius = largest * 0.5f64.powi(k as i32);
+        let points: Vec<Vector<D>> = level.iter().map(|&j| positions[j]).collect();
+        let mut search = NeighbourSearch::new(Method::CompactHash, *domain, radius)?;
+        search.update(&points)?;
+        let extra: Vec<(usize, Vec<u32>)> = rows
+            .par_iter()
+            .enumerate()
+            .filter(|&(_, &i)| level_of(radii[i], largest).0 > k)
+            .map(|(s, &i)| {
+                let mut row = Vec::new();
+                search.for_each_within(positions[i], |m, _, r| {
+                    let j = level[m];
+                    if j != i && r < radii[j] {
+                        row.push(j as u32);
+                    }
+                });
+                (s, row)
+            })
+            .collect();
+        for (s, row) in extra {
+            found[s].extend(row);
+        }
+    }
+    for row in &mut found {
+        row.sort_unstable_by_key(|&j| ids[j as usize]);
+        let kept = dedup_sorted(row);
+        row.truncate(kept);
+    }
+    lists.row_of.clear();
+    lists.fill_rows(owned, |i, out| {
+        if slot[i] != usize::MAX {
+            out.extend_from_slice(&found[slot[i]]);
+        }
+    });
+    Ok(())
+}
+
 /// Moves the distinct values of a sorted slice to its front; returns their count.
 fn dedup_sorted(row: &mut [u32]) -> usize {
     let mut kept = 0;
@@ -357,6 +466,29 @@ mod tests {
         assert_eq!(lists.len(), rows);
         for i in 0..rows {
             assert_eq!(lists.neighbours(i), brute_force(&domain, &x, &h, Reach::Symmetric, i).as_slice(), "row {i}");
+        }
+    }
+
+    #[test]
+    fn symmetric_rows_of_a_subset_are_the_brute_force_lists() {
+        // Every third of the first 200 (the active ones of a substep); the rest empty.
+        for periodic in [false, true] {
+            let domain = if periodic { Domain::<2>::periodic_cube(1.0) } else { Domain::<2>::open_cube(1.0) }.unwrap();
+            let (x, h) = cloud(&domain);
+            let largest = h.iter().copied().fold(0.0, f64::max);
+            let ids: Vec<u64> = (0..x.len() as u64).collect();
+            let owned = 200;
+            let rows: Vec<usize> = (0..owned).step_by(3).collect();
+            let mut lists = NeighbourLists::new();
+            fill_symmetric_lists_of_rows(&domain, &x, &ids, None, &h, largest, &rows, owned, &mut lists).unwrap();
+            assert_eq!(lists.len(), owned);
+            let mut pairs = 0;
+            for i in 0..owned {
+                let expected = if i % 3 == 0 { brute_force(&domain, &x, &h, Reach::Symmetric, i) } else { Vec::new() };
+                assert_eq!(lists.neighbours(i), expected.as_slice(), "row {i}");
+                pairs += expected.len();
+            }
+            assert!(pairs > rows.len(), "the rows have neighbours");
         }
     }
 

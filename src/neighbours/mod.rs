@@ -32,7 +32,10 @@ mod lists;
 mod sort;
 mod spatial_hash;
 
-pub use adaptive::{Reach, fill_adaptive_lists, fill_adaptive_lists_in_levels, fill_adaptive_lists_of, for_each_level};
+pub use adaptive::{
+    Reach, fill_adaptive_lists, fill_adaptive_lists_in_levels, fill_adaptive_lists_of, fill_symmetric_lists_of_rows,
+    for_each_level,
+};
 use brute::Brute;
 use compact_hash::CompactHash;
 use grid::Grid;

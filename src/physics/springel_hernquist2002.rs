@@ -110,7 +110,8 @@ pub fn solve<K: Kernel, const D: usize>(
     h: &[f64],
 ) -> Result<SmoothingLengths, SmoothingLengthError> {
     let ids: Vec<u64> = (0..positions.len() as u64).collect();
-    let among = Among { owned: positions.len(), ids: &ids, whole: None, reach: f64::INFINITY, largest: &|x| x };
+    let among =
+        Among { owned: positions.len(), rows: None, ids: &ids, whole: None, reach: f64::INFINITY, largest: &|x| x };
     solve_among(kernel, settings, domain, positions, mass, h, &among).map_err(|unsolved| match unsolved {
         Unsolved::Failed(e) => e,
         // One set: nothing lies beyond its reach, and no one else fails.
@@ -121,8 +122,11 @@ pub fn solve<K: Kernel, const D: usize>(
 /// The part of a particle set one rank solves: particles `0..owned` are
 /// solved, the others (ghosts) are candidates only.
 pub(crate) struct Among<'a, const D: usize> {
-    /// The particles solved, first in the set.
+    /// The particles that may be solved, first in the set.
     pub owned: usize,
+    /// Which of them are solved (`None`: all); the others keep their `h`
+    /// and get no density (the inactive ones of a substep).
+    pub rows: Option<&'a [usize]>,
     /// Every particle's id: the order of a cell's candidates.
     pub ids: &'a [u64],
     /// The whole set across ranks, which sizes the search's cells.
@@ -183,7 +187,11 @@ pub(crate) fn solve_among<K: Kernel, const D: usize>(
             ))
         })
     };
-    let mut pending: Vec<usize> = if failure.is_some() { Vec::new() } else { (0..n).collect() };
+    let mut pending: Vec<usize> = match (&failure, among.rows) {
+        (Some(_), _) => Vec::new(),
+        (None, Some(rows)) => rows.to_vec(),
+        (None, None) => (0..n).collect(),
+    };
     loop {
         // A failure counts as an infinite h: it ends every rank's rounds.
         let local =

@@ -24,7 +24,7 @@
 //!
 //! [gas]
 //! gamma = 1.4                   # > 1: p = (γ − 1) ρ u
-//! cfl = 0.3                     # in [0.001, 1]: dt ≤ cfl h/v_sig
+//! cfl = 0.3                     # in [0.001, 1]: dt ≤ cfl h/v_sig, v_sig = max_j(max(c_i, c_j) − 2 min(0, v_ij·r̂_ij))
 //! force = 0.25                  # in [0.001, 1]: dt ≤ force √(h/|a|)
 //! switch = "morris-monaghan-1997"   # the viscosity switch: "morris-monaghan-1997" | "none" (α = alpha_max)
 //! alpha_min = 0.1               # in [0, alpha_max]
@@ -33,6 +33,10 @@
 //! conductivity = 1.0            # α_u of Price (2008) in [0, 10]; 0 = off
 //! entropy = false               # evolve A = P/ρ^γ instead of u (GADGET-2's choice): A holds
 //!                               # exactly where the flow is adiabatic, the energy only approximately
+//! time_bins = 12                # in [1, 31]: individual time steps in power-of-two bins, the
+//!                               # shortest 2^-(time_bins-1) of the longest; 1 = one global step
+//! limiter = 1                   # in [0, 31]: a particle's step is at most 2^limiter times its
+//!                               # neighbours' (Saitoh & Makino 2009); a neighbour's short step wakes it
 //!
 //! [initial]                     # one of:
 //! type = "shock-tube"           # left | right states meeting at `interface` (default: the middle), 1D
@@ -230,6 +234,12 @@ pub struct GasConfig {
     /// Evolve the entropy function instead of the internal energy.
     #[serde(default)]
     pub entropy: bool,
+    /// The power-of-two bins of individual time steps (1: a global step).
+    #[serde(default = "default_time_bins")]
+    pub time_bins: u32,
+    /// The limiter's level difference between neighbours' bins.
+    #[serde(default = "default_limiter")]
+    pub limiter: u32,
 }
 
 fn default_gamma() -> f64 {
@@ -243,6 +253,12 @@ fn default_force() -> f64 {
 }
 fn morris_monaghan() -> ViscositySwitch {
     ViscositySwitch::MorrisMonaghan1997
+}
+fn default_time_bins() -> u32 {
+    crate::integrate::time_bins::DEFAULT_TIME_BINS
+}
+fn default_limiter() -> u32 {
+    crate::integrate::time_bins::DEFAULT_LIMITER
 }
 fn default_alpha_min() -> f64 {
     0.1
@@ -636,6 +652,13 @@ impl GasScene {
         }
         if !(0.0..=10.0).contains(&g.conductivity) {
             return fail("gas.conductivity", format!("must be in [0, 10], got {}", num(g.conductivity)));
+        }
+        let most = crate::integrate::time_bins::MAX_TIME_BINS;
+        if !(1..=most).contains(&g.time_bins) {
+            return fail("gas.time_bins", format!("must be in [1, {most}], got {}", g.time_bins));
+        }
+        if g.limiter > most {
+            return fail("gas.limiter", format!("must be in [0, {most}], got {}", g.limiter));
         }
         self.validate_initial()?;
         self.validate_gravity()?;

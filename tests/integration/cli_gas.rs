@@ -59,7 +59,8 @@ fn sod_run_writes_gas_frames_and_its_errors() {
     let diagnostics = std::fs::read_to_string(out.join("diagnostics.csv")).unwrap();
     assert_eq!(
         diagnostics.lines().next().unwrap(),
-        "t,dt,kinetic_energy,thermal_energy,potential_energy,total_energy,momentum_x,particles"
+        "t,dt,kinetic_energy,thermal_energy,potential_energy,total_energy,momentum_x,particles,substeps,\
+         updates_per_time,bin_0,bin_1,bin_2,bin_3,bin_4,bin_5,bin_6,bin_7,bin_8,bin_9,bin_10,bin_11"
     );
     let summary = json(&out.join("summary.json"));
     for key in super::cli_run::SHARED_SUMMARY_KEYS {
@@ -117,7 +118,11 @@ fn every_gas_scene_runs_small() {
         assert!(result.status.success(), "{name}: {}", text(&result.stderr));
         let summary = json(&out.join("summary.json"));
         assert!(summary[key].as_f64().is_some_and(f64::is_finite), "{name}: {summary}");
-        assert!(summary["momentum_change"].as_f64().unwrap() < 1e-12, "{name}: {summary}");
+        // Individual time steps apply a pair's terms to its two particles at
+        // different times: momentum holds to the integrator's accuracy (one
+        // global step holds it to round-off: `gas::tests`).
+        assert!(summary["momentum_change"].as_f64().unwrap() < 1e-4, "{name}: {summary}");
+        assert!(summary["particle_updates"].as_u64().unwrap() > 0, "{name}: {summary}");
         assert!(out.join("frames/frame_00000.png").is_file(), "{name}: no PNG frame");
     }
 }

@@ -51,8 +51,12 @@ fn check_identity<const D: usize>(name: &str, start: &GasSimulation<Cubic, D>, s
     }
 }
 
+/// A scene's gas with 4 time bins: spans of up to 8 substeps, with wake-ups,
+/// kept short.
 fn start<const D: usize>(name: &str, overrides: &[&str]) -> GasSimulation<Cubic, D> {
-    GasSimulation::from_scene(&gas_scene(name, overrides), Cubic).unwrap()
+    let mut overrides = overrides.to_vec();
+    overrides.push("gas.time_bins=4");
+    GasSimulation::from_scene(&gas_scene(name, &overrides), Cubic).unwrap()
 }
 
 #[test]
@@ -97,7 +101,7 @@ fn searches_beyond_the_halo_widen_it_with_the_same_bits() {
 /// of the run that was not stopped.
 #[test]
 fn a_gas_checkpoint_of_three_ranks_continues_on_two_and_one() {
-    let scene = gas_scene("sedov-2d", &["particles.spacing=0.04"]);
+    let scene = gas_scene("sedov-2d", &["particles.spacing=0.04", "gas.time_bins=4"]);
     let mut serial = GasSimulation::<Cubic, 2>::from_scene(&scene, Cubic).unwrap();
     for _ in 0..12 {
         serial.step(f64::INFINITY).unwrap();
@@ -133,7 +137,7 @@ fn a_failure_on_one_rank_stops_all() {
     let p = &gas.particles;
     let moving = (0..p.len()).filter(|&i| !p.fixed[i]);
     let last = moving.max_by(|&a, &b| p.position[a][0].total_cmp(&p.position[b][0])).unwrap();
-    gas.rates.energy[last] = -1e12;
+    gas.particles.internal_energy[last] = -1.0;
     let errors = Threads::run(3, |comm| {
         let mut run = GasDistributed::split(comm, gas.clone()).unwrap();
         run.step(f64::INFINITY).unwrap_err().to_string()
@@ -148,5 +152,5 @@ fn a_failure_on_one_rank_stops_all() {
 /// particles, with the ζ term's ghosts from their owners.
 #[test]
 fn a_self_gravitating_collapse_has_the_same_bits_on_any_number_of_ranks() {
-    check_identity::<3>("evrard-3d", &start("evrard-3d", &["particles.spacing=0.15"]), 8, Some(4));
+    check_identity::<3>("evrard-3d", &start("evrard-3d", &["particles.spacing=0.15"]), 4, Some(2));
 }

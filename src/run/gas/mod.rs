@@ -81,8 +81,11 @@ impl<'a, const D: usize> Output<'a, D> {
     ) -> Self {
         let axes = crate::io::AXES[..D].iter().map(|a| format!("momentum_{a}")).collect::<Vec<_>>().join(",");
         let central = if Self::tracks_centre(scene) { ",central_density" } else { "" };
-        let mut diagnostics =
-            format!("t,dt,kinetic_energy,thermal_energy,potential_energy,total_energy,{axes},particles{central}\n");
+        // The last span's substeps, particle updates per unit time, and each bin's particles at its start.
+        let bins: String = (0..scene.gas.time_bins).map(|k| format!(",bin_{k}")).collect();
+        let mut diagnostics = format!(
+            "t,dt,kinetic_energy,thermal_energy,potential_energy,total_energy,{axes},particles{central},substeps,updates_per_time{bins}\n"
+        );
         let mut frames = Vec::new();
         let mut mode = Vec::new();
         if let Some(t0) = keep_until {
@@ -188,6 +191,13 @@ impl<'a, const D: usize> Output<'a, D> {
         if Self::tracks_centre(self.scene) {
             s.push(',');
             push_f64(s, lane_emden::central_density(sim));
+        }
+        let span = &sim.last_span;
+        s.push_str(&format!(",{}", span.substeps));
+        s.push(',');
+        push_f64(s, if dt > 0.0 { span.updates as f64 / dt } else { 0.0 });
+        for k in 0..sim.settings().time_bins as usize {
+            s.push_str(&format!(",{}", span.occupancy.get(k).copied().unwrap_or(0)));
         }
         s.push('\n');
         crate::engine::folder::append_finite_row(&mut self.diagnostics, &row)

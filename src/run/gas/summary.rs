@@ -103,7 +103,8 @@ pub(super) fn finish<K: Kernel, const D: usize>(
     let (label, dir) = (output.label, output.folder.path().to_path_buf());
     let conserved = &output.conserved;
     let moving = sim.particles.fixed.iter().filter(|&&f| !f).count();
-    let us = wall_s * 1e6 / (steps.max(1) as f64 * moving.max(1) as f64);
+    let updates = sim.updates;
+    let us = wall_s * 1e6 / updates.max(1) as f64;
     let (kinetic, thermal) = sim.energies();
     let potential = sim.potential_energy();
     // Relative to |E|: a bound system's total is negative.
@@ -111,9 +112,10 @@ pub(super) fn finish<K: Kernel, const D: usize>(
     let momentum_change = (sim.momentum() - conserved.momentum).norm();
     let on_ranks = if ranks > 1 { format!(" on {ranks} ranks") } else { String::new() };
     let mut summary = format!(
-        "finished {label}: t = {:.6} in {steps} steps, {wall_s:.1} s wall time{on_ranks} ({setup_s:.1} s set-up), {us:.3} µs per particle-step\n\
+        "finished {label}: t = {:.6} in {steps} steps ({} substeps, {updates} particle updates), {wall_s:.1} s wall time{on_ranks} ({setup_s:.1} s set-up), {us:.3} µs per particle update\n\
          energy: kinetic {kinetic:.6e}, thermal {thermal:.6e}{}, total changed by {energy_change:+.2e} (relative); momentum changed by {momentum_change:.2e}; frames in {}\n",
         sim.time,
+        sim.substeps,
         if sim.settings().gravity.is_some() { format!(", potential {potential:.6e}") } else { String::new() },
         dir.join("frames").display(),
     );
@@ -122,6 +124,8 @@ pub(super) fn finish<K: Kernel, const D: usize>(
     let mut figures = serde_json::to_value(shared)?;
     figures["total_energy_change"] = serde_json::json!(energy_change);
     figures["momentum_change"] = serde_json::json!(momentum_change);
+    figures["substeps"] = serde_json::json!(sim.substeps);
+    figures["particle_updates"] = serde_json::json!(updates);
     check(sim, &mut output, &mut summary, &mut figures)?;
     print!("{summary}");
     output.folder.write("summary.txt", &summary)?;

@@ -1,4 +1,6 @@
-//! Time integration: the schemes and the adaptive time step.
+//! Time integration: the schemes and the adaptive time step; individual
+//! time steps in power-of-two bins ([`time_bins`]) with their limiter
+//! ([`saitoh_makino2009`]).
 //!
 //! - **Leapfrog** (kick–drift–kick): `v ← v + a dt/2`, `x ← x + v dt`, new
 //!   rates, `v ← v + a dt/2`; second order, symplectic, reversible.
@@ -10,6 +12,9 @@
 //! particle spacing: CFL `dt ≤ C_cfl dx/(c₀ + v_max)`, force
 //! `dt ≤ C_f √(dx/a_max)`, viscous `dt ≤ C_v dx²/ν`, and for an artificial
 //! viscosity `dt ≤ C_cfl dx/(0.6 α c₀)`.
+
+pub mod saitoh_makino2009;
+pub mod time_bins;
 
 use serde::{Deserialize, Serialize};
 
