@@ -311,13 +311,11 @@ fn solve_one<K: Kernel, const D: usize>(
         let (rho, drho) = density_and_derivative::<K, D>(kernel, m_i, h, candidates);
         (rho - target(h), drho + d * target(h) / h, rho, drho)
     };
-    // f < 0 below the root, f > 0 above it.
+    // f < 0 below the root, f > 0 above it. The search's edge bounds the
+    // root until a step would leave it: only then is it checked (a particle
+    // with too few neighbours even there widens the search).
     let (mut lo, mut hi) = (0.0, reach);
-    let (value_at_reach, ..) = f(reach);
-    if value_at_reach < 0.0 {
-        // Too few neighbours even at the search's edge: widen the search.
-        return Outcome { h: reach * REACH, result: None, iterations: 1 };
-    }
+    let mut edge_checked = false;
     let mut h = guess.min(reach);
     let mut iterations = 0;
     while iterations < s.max_iterations {
@@ -328,13 +326,25 @@ fn solve_one<K: Kernel, const D: usize>(
         } else {
             hi = h;
         }
+        if h == reach {
+            edge_checked = true;
+            if value < 0.0 {
+                return Outcome { h: reach * REACH, result: None, iterations };
+            }
+        }
         let newton = h - value / slope;
+        if !(slope > 0.0 && newton < hi) && hi == reach && !edge_checked {
+            edge_checked = true;
+            let (value_at_reach, ..) = f(reach);
+            if value_at_reach < 0.0 {
+                return Outcome { h: reach * REACH, result: None, iterations };
+            }
+        }
         let next = if slope > 0.0 && newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
         if (next - h).abs() <= s.tolerance * h {
-            // Converged: ρ, Ω at the final h.
-            let (_, _, rho, drho) = if next == h { (value, slope, rho, drho) } else { f(next) };
-            let omega = 1.0 + next / (d * rho) * drho;
-            return Outcome { h: next, result: Some((rho, omega)), iterations };
+            // Converged: h is within the tolerance of the root; ρ, Ω at h.
+            let omega = 1.0 + h / (d * rho) * drho;
+            return Outcome { h, result: Some((rho, omega)), iterations };
         }
         h = next;
     }
