@@ -25,7 +25,7 @@ impl GasSettings {
                 ..Default::default()
             },
             cfl: g.cfl,
-            force: g.force,
+            force: g.force_factor(scene.gravity.is_some()),
             alpha_min: g.alpha_min,
             alpha_max: g.alpha_max,
             switch: g.switch == ViscositySwitch::MorrisMonaghan1997,

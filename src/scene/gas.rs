@@ -25,7 +25,8 @@
 //! [gas]
 //! gamma = 1.4                   # > 1: p = (γ − 1) ρ u
 //! cfl = 0.3                     # in [0.001, 1]: dt ≤ cfl h/v_sig, v_sig = max_j(max(c_i, c_j) − 2 min(0, v_ij·r̂_ij))
-//! force = 0.25                  # in [0.001, 1]: dt ≤ force √(h/|a|)
+//! force = 0.25                  # in [0.001, 1]: dt ≤ force √(h/|a|); 0.03 with [gravity], where the
+//!                               # cold gas's steps are set by it (Evrard's energy: 1.5e-3 at 0.25, 1.5e-4)
 //! switch = "morris-monaghan-1997"   # the viscosity switch: "morris-monaghan-1997" | "none" (α = alpha_max)
 //! alpha_min = 0.1               # in [0, alpha_max]
 //! alpha_max = 1.0               # in [0, 10]; β = 2α
@@ -213,9 +214,9 @@ pub struct GasConfig {
     /// The Courant factor.
     #[serde(default = "default_cfl")]
     pub cfl: f64,
-    /// The force condition's factor.
-    #[serde(default = "default_force")]
-    pub force: f64,
+    /// The force condition's factor (`None`: [`GasConfig::force_factor`]'s default).
+    #[serde(default)]
+    pub force: Option<f64>,
     /// The viscosity switch.
     #[serde(default = "morris_monaghan")]
     pub switch: ViscositySwitch,
@@ -248,9 +249,6 @@ fn default_gamma() -> f64 {
 fn default_cfl() -> f64 {
     0.3
 }
-fn default_force() -> f64 {
-    0.25
-}
 fn morris_monaghan() -> ViscositySwitch {
     ViscositySwitch::MorrisMonaghan1997
 }
@@ -265,6 +263,23 @@ fn default_alpha_min() -> f64 {
 }
 fn one() -> f64 {
     1.0
+}
+
+/// The force condition's factor without self-gravity, by default.
+pub const DEFAULT_FORCE: f64 = 0.25;
+
+/// The force condition's factor with self-gravity, by default: a cold
+/// collapsing gas steps by this condition, not by its sound speed, and with
+/// individual steps its bulk takes the longest steps; Evrard's collapse at
+/// 8 217 particles holds its energy to 1.5e-4 with it, to 1.5e-3 with 0.25.
+pub const DEFAULT_FORCE_WITH_GRAVITY: f64 = 0.03;
+
+impl GasConfig {
+    /// The force condition's factor: the scene's, or the default with or
+    /// without self-gravity.
+    pub fn force_factor(&self, gravity: bool) -> f64 {
+        self.force.unwrap_or(if gravity { DEFAULT_FORCE_WITH_GRAVITY } else { DEFAULT_FORCE })
+    }
 }
 
 /// A gas state `(ρ, v, p)`.
@@ -636,7 +651,7 @@ impl GasScene {
         if !(g.gamma > 1.0 && g.gamma <= 10.0) {
             return fail("gas.gamma", format!("must be in (1, 10], got {}", num(g.gamma)));
         }
-        for (key, v) in [("gas.cfl", g.cfl), ("gas.force", g.force)] {
+        for (key, v) in [("gas.cfl", g.cfl), ("gas.force", g.force_factor(self.gravity.is_some()))] {
             if !(super::MIN_STEP_FACTOR..=1.0).contains(&v) {
                 return fail(key, format!("must be in [{}, 1], got {}", super::MIN_STEP_FACTOR, num(v)));
             }
