@@ -112,7 +112,10 @@ pub fn level_of(radius: f64, largest: f64) -> (usize, f64) {
 /// the cells of the `whole` set if given (so that a particle's candidates come
 /// in the same order on every rank that holds them). `queries` are pairs
 /// `(particle, support radius)` with radii at most `largest`, which every rank
-/// of a distributed set must agree on.
+/// of a distributed set must agree on. With `reaches` (every particle's
+/// support radius), each level's search holds them, capped at its radius,
+/// for [`NeighbourSearch::for_each_neighbour_reaching`].
+#[allow(clippy::too_many_arguments)]
 pub fn for_each_level<const D: usize>(
     domain: &Domain<D>,
     positions: &[Vector<D>],
@@ -120,6 +123,7 @@ pub fn for_each_level<const D: usize>(
     whole: Option<Whole<D>>,
     largest: f64,
     queries: impl IntoIterator<Item = (usize, f64)>,
+    reaches: Option<&[f64]>,
     mut visit: impl FnMut(&NeighbourSearch<D>, f64, &[usize]),
 ) -> Result<(), SearchError> {
     let mut members: [Vec<usize>; LEVELS] = Default::default();
@@ -137,6 +141,10 @@ pub fn for_each_level<const D: usize>(
         // dense cell table would widen them to bound its memory.
         let mut search = NeighbourSearch::new(Method::CompactHash, *domain, radius)?;
         search.update_in_id_order(positions, ids, whole)?;
+        if let Some(reaches) = reaches {
+            let capped: Vec<f64> = reaches.iter().map(|&r| r.min(radius)).collect();
+            search.set_reaches(&capped);
+        }
         visit(&search, radius, level);
     }
     Ok(())
@@ -178,16 +186,13 @@ pub fn fill_adaptive_lists_in_levels<const D: usize>(
         whole,
         largest,
         (0..gathered).map(|i| (i, radii[i])),
+        None,
         |search, _, members| {
             let found: Vec<Vec<u32>> = members
                 .par_iter()
                 .map(|&i| {
                     let mut row = Vec::new();
-                    search.for_each_neighbour(i, |j, _, r| {
-                        if r < radii[i] {
-                            row.push(j as u32);
-                        }
-                    });
+                    search.for_each_neighbour_within(i, radii[i], |j, _, _| row.push(j as u32));
                     row
                 })
                 .collect();
@@ -260,12 +265,13 @@ pub fn fill_symmetric_lists_of_rows<const D: usize>(
         whole,
         largest,
         rows.iter().map(|&i| (i, radii[i])),
+        Some(radii),
         |search, _, members| {
             let rows_found: Vec<Vec<u32>> = members
                 .par_iter()
                 .map(|&i| {
                     let mut row = Vec::new();
-                    search.for_each_neighbour(i, |j, _, r| {
+                    search.for_each_neighbour_reaching(i, radii[i], |j, _, r| {
                         if r < radii[i].max(radii[j]) {
                             row.push(j as u32);
                         }

@@ -39,6 +39,9 @@ pub(crate) struct Adjacent<const D: usize> {
     pub shift: Vector<D>,
     /// Take the minimum image instead of the shift.
     pub minimum_image: bool,
+    /// A lower bound of the squared distance from the query to the cell's
+    /// points (0 where unknown).
+    pub gap: f64,
 }
 
 /// How a method keys and finds cells.
@@ -109,6 +112,9 @@ pub(crate) struct CellSearch<const D: usize, I> {
     slot_key: Vec<u32>,
     /// Whether slot `s` is particle `s` for every `s`.
     identity: bool,
+    /// Per slot: the largest reach of its cell's particles (set by
+    /// [`SearchMethod::set_reaches`]; empty until then).
+    cell_reach: Vec<f64>,
     keys: Vec<u32>,
     sorter: RadixSorter,
 }
@@ -133,24 +139,28 @@ impl<const D: usize, I: CellIndex<D>> CellSearch<D, I> {
             slot: Vec::new(),
             slot_key: Vec::new(),
             identity: true,
+            cell_reach: Vec::new(),
             keys: Vec::new(),
             sorter: RadixSorter::default(),
         }
     }
 
-    /// The runs of slots adjacent to the cell of `x`, in key order, repeated
-    /// keys dropped, contiguous ranges merged.
+    /// The runs of slots adjacent to the cell of `x` (those `keep` accepts),
+    /// in key order, repeated keys dropped, contiguous ranges merged.
     #[inline]
-    fn runs(&self, x: Vector<D>, out: &mut Runs<D>) {
+    fn runs(&self, x: Vector<D>, keep: impl Fn(&Adjacent<D>) -> bool, out: &mut Runs<D>) {
         let mut adjacent =
-            [Adjacent { key: 0, begin: 0, end: 0, shift: Vector::zeros(), minimum_image: false }; MAX_ADJACENT];
+            [Adjacent { key: 0, begin: 0, end: 0, shift: Vector::zeros(), minimum_image: false, gap: 0.0 };
+                MAX_ADJACENT];
         // Sort keys: the cell key above, the entry's index in the low five bits.
         let mut keys = [0u64; MAX_ADJACENT];
         let mut n = 0;
         self.index.for_each_adjacent(x, |a| {
-            adjacent[n] = a;
-            keys[n] = (a.key as u64) << 5 | n as u64;
-            n += 1;
+            if keep(&a) {
+                adjacent[n] = a;
+                keys[n] = (a.key as u64) << 5 | n as u64;
+                n += 1;
+            }
         });
         let keys = &mut keys[..n];
         keys.sort_unstable();
@@ -175,12 +185,31 @@ impl<const D: usize, I: CellIndex<D>> CellSearch<D, I> {
         }
     }
 
-    /// Calls `f(slot, r_ij, r²)` for every slot within the radius of `x`, except `skip`.
+    /// Calls `f(slot, r_ij, r²)` for every slot within `reach` (at most the
+    /// radius) of `x`, except `skip`.
     #[inline]
-    fn scan(&self, x: Vector<D>, skip: u32, mut f: impl FnMut(usize, Vector<D>, f64)) {
-        let Some(domain) = &self.domain else { return };
+    fn scan(&self, x: Vector<D>, reach: f64, skip: u32, f: impl FnMut(usize, Vector<D>, f64)) {
+        if self.domain.is_none() {
+            return;
+        }
         let mut runs = Runs::new();
-        self.runs(x, &mut runs);
+        // A hair wide of `reach²`: the caller's test `|r| < reach` decides.
+        let radius_squared = if reach < self.radius { (reach * (1.0 + 1e-12)).powi(2) } else { self.radius_squared };
+        self.runs(x, |a| a.gap < radius_squared, &mut runs);
+        self.scan_runs(x, &runs, skip, radius_squared, f);
+    }
+
+    /// Calls `f(slot, r_ij, r²)` for every slot of `runs` with `r² < radius_squared`, except `skip`.
+    #[inline]
+    fn scan_runs(
+        &self,
+        x: Vector<D>,
+        runs: &Runs<D>,
+        skip: u32,
+        radius_squared: f64,
+        mut f: impl FnMut(usize, Vector<D>, f64),
+    ) {
+        let Some(domain) = &self.domain else { return };
         const BLOCK: u32 = 64;
         let mut accepted = [0u32; BLOCK as usize + SLACK];
         for run in runs.as_slice() {
@@ -189,7 +218,7 @@ impl<const D: usize, I: CellIndex<D>> CellSearch<D, I> {
                 let part = Run { begin: start, end: (start + BLOCK).min(run.end), ..*run };
                 // SAFETY: `accepted` holds BLOCK + SLACK ≥ part.len() + SLACK slots.
                 let count = unsafe {
-                    filter_run(self.isa, x, &self.soa, &part, domain, self.radius_squared, skip, accepted.as_mut_ptr())
+                    filter_run(self.isa, x, &self.soa, &part, domain, radius_squared, skip, accepted.as_mut_ptr())
                 };
                 for &s in &accepted[..count] {
                     let r_ij = self.soa.separation(x, s as usize, run, domain);
@@ -284,15 +313,58 @@ impl<const D: usize, I: CellIndex<D>> SearchMethod<D> for CellSearch<D, I> {
         self.domain = Some(*domain);
         self.radius = radius;
         self.radius_squared = radius * radius;
+        self.cell_reach.clear();
     }
 
     fn for_each_neighbour<F: FnMut(usize, Vector<D>, f64)>(&self, i: usize, mut f: F) {
         let s = self.slot[i];
-        self.scan(self.soa.get(s as usize), s, |t, r_ij, r2| f(self.order[t] as usize, r_ij, r2.sqrt()));
+        self.scan(self.soa.get(s as usize), self.radius, s, |t, r_ij, r2| f(self.order[t] as usize, r_ij, r2.sqrt()));
+    }
+
+    fn for_each_neighbour_within<F: FnMut(usize, Vector<D>, f64)>(&self, i: usize, reach: f64, mut f: F) {
+        let s = self.slot[i];
+        self.scan(self.soa.get(s as usize), reach, s, |t, r_ij, r2| {
+            let r = r2.sqrt();
+            if r < reach {
+                f(self.order[t] as usize, r_ij, r)
+            }
+        });
+    }
+
+    fn set_reaches(&mut self, reaches: &[f64]) {
+        assert_eq!(reaches.len(), self.order.len(), "one reach per particle");
+        let (order, keys) = (&self.order, &self.slot_key);
+        self.cell_reach.clear();
+        self.cell_reach.extend(order.iter().map(|&i| reaches[i as usize]));
+        // The maximum over each run of equal keys (a cell, or a bucket of cells), at each of its slots.
+        let mut begin = 0;
+        while begin < keys.len() {
+            let end = begin + keys[begin..].iter().take_while(|&&k| k == keys[begin]).count();
+            let largest = self.cell_reach[begin..end].iter().copied().fold(0.0, f64::max);
+            self.cell_reach[begin..end].fill(largest);
+            begin = end;
+        }
+    }
+
+    fn for_each_neighbour_reaching<F: FnMut(usize, Vector<D>, f64)>(&self, i: usize, reach: f64, mut f: F) {
+        assert_eq!(self.cell_reach.len(), self.order.len(), "set the reaches after the rebuild");
+        let s = self.slot[i];
+        if self.domain.is_none() {
+            return;
+        }
+        let x = self.soa.get(s as usize);
+        let mut runs = Runs::new();
+        // A cell is scanned if its nearest point is within the wider of the reaches.
+        self.runs(
+            x,
+            |a| a.begin < a.end && a.gap < reach.max(self.cell_reach[a.begin as usize]).min(self.radius).powi(2),
+            &mut runs,
+        );
+        self.scan_runs(x, &runs, s, self.radius_squared, |t, r_ij, r2| f(self.order[t] as usize, r_ij, r2.sqrt()));
     }
 
     fn for_each_within<F: FnMut(usize, Vector<D>, f64)>(&self, x: Vector<D>, mut f: F) {
-        self.scan(x, u32::MAX, |t, r_ij, r2| f(self.order[t] as usize, r_ij, r2.sqrt()));
+        self.scan(x, self.radius, u32::MAX, |t, r_ij, r2| f(self.order[t] as usize, r_ij, r2.sqrt()));
     }
 
     fn fill_lists(&self, lists: &mut NeighbourLists, skip: Option<&[bool]>) {
@@ -322,7 +394,7 @@ impl<const D: usize, I: CellIndex<D>> SearchMethod<D> for CellSearch<D, I> {
                         continue;
                     }
                     if !computed {
-                        self.runs(x, &mut runs);
+                        self.runs(x, |_| true, &mut runs);
                         computed = true;
                     }
                     let end = t + (t..cell_end).take_while(|&u| !skipped(u)).count();

@@ -190,14 +190,40 @@ impl<const D: usize> CellGrid<D> {
         }
     }
 
-    /// Calls `f(code, shift, minimum_image)` for every cell adjacent to the cell
-    /// at `home` (itself included), each once.
+    /// Calls `f(code, shift, minimum_image, gap²)` for every cell adjacent to
+    /// the cell of `x` (itself included), each once, x fastest. `gap²` is a
+    /// lower bound of the squared distance from `x` to any point of the cell
+    /// (0 on axes of the minimum image): a query narrower than the cells may
+    /// skip the cells it does not reach. The bound is a millionth of a cell
+    /// short of the true gap per axis, beyond the rounding that may misplace a
+    /// point by ~1e-10 cells.
     #[inline]
-    pub fn for_each_adjacent(&self, home: [usize; D], mut f: impl FnMut(u32, Vector<D>, bool)) {
+    pub fn for_each_adjacent(&self, x: Vector<D>, mut f: impl FnMut(u32, Vector<D>, bool, f64)) {
+        let home = self.coords(x);
         let mut axes = [[Neighbour { coord: 0, shift: 0.0, minimum_image: false }; 3]; D];
+        let mut gaps = [[0.0f64; 3]; D];
         let mut counts = [0usize; D];
         for k in 0..D {
             counts[k] = self.adjacent(k, home[k], &mut axes[k]);
+            if axes[k][0].minimum_image {
+                continue;
+            }
+            // Where x sits in its cell, in cells.
+            let t = (x[k] - self.origin[k]) * self.inverse_size[k] - home[k] as f64;
+            let below = (t - 1e-6).max(0.0) * self.size[k];
+            let above = (1.0 - t - 1e-6).max(0.0) * self.size[k];
+            for a in 0..counts[k] {
+                let n = axes[k][a];
+                // A periodic axis's wrapped neighbour lies below if its shift is negative.
+                let side = if n.shift != 0.0 { n.shift } else { n.coord as f64 - home[k] as f64 };
+                gaps[k][a] = if side < 0.0 {
+                    below * below
+                } else if side > 0.0 {
+                    above * above
+                } else {
+                    0.0
+                };
+            }
         }
         // An odometer over the per-axis choices, x fastest (no divisions).
         let mut digit = [0usize; D];
@@ -205,13 +231,15 @@ impl<const D: usize> CellGrid<D> {
             let mut code = 0;
             let mut shift = Vector::zeros();
             let mut minimum_image = false;
+            let mut gap = 0.0;
             for k in 0..D {
                 let n = axes[k][digit[k]];
                 code |= self.spread[k][n.coord];
                 shift[k] = n.shift;
                 minimum_image |= n.minimum_image;
+                gap += gaps[k][digit[k]];
             }
-            f(code, shift, minimum_image);
+            f(code, shift, minimum_image, gap);
             let mut k = 0;
             loop {
                 digit[k] += 1;
@@ -314,8 +342,24 @@ mod tests {
         assert_eq!(grid.adjacent(0, 0, &mut out), 3);
         assert_eq!((out[0].coord, out[0].shift), (8, -1.0));
         assert_eq!(grid.adjacent(1, 0, &mut out), 2);
-        let mut count = 0;
-        grid.for_each_adjacent([0, 0], |_, _, _| count += 1);
-        assert_eq!(count, 6);
+        // The cells a query of radius `reach` at `x` may find neighbours in.
+        let count = |x: [f64; 2], reach: f64| {
+            let mut count = 0;
+            grid.for_each_adjacent(Vector::new(x), |_, _, _, gap| count += (gap < reach * reach) as usize);
+            count
+        };
+        // Every adjacent cell, then those a query of the cells' width reaches (not the far corners).
+        assert_eq!(count([0.05, 0.0], 1.0), 6);
+        assert_eq!(count([0.05, 0.0], 0.1), 4);
+        // A narrower reach away from the faces: its own cell alone.
+        assert_eq!(count([0.05, 0.05], 0.02), 1);
+        // Near the periodic face: the wrapped cell too.
+        assert_eq!(count([0.005, 0.05], 0.02), 2);
+        // Near the upper face of an open axis: the cell above.
+        assert_eq!(count([0.05, 0.095], 0.02), 2);
+        // Near a corner: the three cells around it.
+        assert_eq!(count([0.005, 0.095], 0.02), 4);
+        // A corner cell beyond the reach though both its faces are within it.
+        assert_eq!(count([0.005, 0.095], 0.0055), 3);
     }
 }

@@ -96,9 +96,9 @@ impl<const D: usize> CellIndex<D> for HashIndex<D> {
     #[inline]
     fn for_each_adjacent(&self, x: Vector<D>, mut f: impl FnMut(Adjacent<D>)) {
         let Some(cells) = &self.cells else { return };
-        cells.for_each_adjacent(cells.coords(x), |code, shift, minimum_image| {
+        cells.for_each_adjacent(x, |code, shift, minimum_image, gap| {
             if let Some((begin, end)) = self.lookup(code) {
-                f(Adjacent { key: code, begin, end, shift, minimum_image });
+                f(Adjacent { key: code, begin, end, shift, minimum_image, gap });
             }
         });
     }

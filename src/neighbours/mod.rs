@@ -160,6 +160,28 @@ pub(crate) trait SearchMethod<const D: usize>: Send + Sync {
     /// Calls `f(j, r_ij, |r_ij|)` for every neighbour `j ≠ i` of particle `i`.
     fn for_each_neighbour<F: FnMut(usize, Vector<D>, f64)>(&self, i: usize, f: F);
 
+    /// [`for_each_neighbour`](Self::for_each_neighbour) of the neighbours
+    /// closer than `reach` (at most the radius) alone; the cell methods scan
+    /// only the cells within `reach`.
+    fn for_each_neighbour_within<F: FnMut(usize, Vector<D>, f64)>(&self, i: usize, reach: f64, mut f: F) {
+        self.for_each_neighbour(i, |j, r_ij, r| {
+            if r < reach {
+                f(j, r_ij, r)
+            }
+        })
+    }
+
+    /// Records each particle's reach (at most the radius), for
+    /// [`for_each_neighbour_reaching`](Self::for_each_neighbour_reaching).
+    fn set_reaches(&mut self, _reaches: &[f64]) {}
+
+    /// [`for_each_neighbour`](Self::for_each_neighbour), where the caller
+    /// keeps only the neighbours `j` closer than the wider of `reach` and
+    /// `j`'s own: the cell methods skip the cells no such neighbour can be in.
+    fn for_each_neighbour_reaching<F: FnMut(usize, Vector<D>, f64)>(&self, i: usize, _reach: f64, f: F) {
+        self.for_each_neighbour(i, f)
+    }
+
     /// Calls `f(j, x − x_j, |x − x_j|)` for every particle within the radius of
     /// the point `x` (wrapped into the box).
     fn for_each_within<F: FnMut(usize, Vector<D>, f64)>(&self, x: Vector<D>, f: F);
@@ -362,6 +384,37 @@ impl<const D: usize> NeighbourSearch<D> {
     pub fn for_each_neighbour<F: FnMut(usize, Vector<D>, f64)>(&self, i: usize, f: F) {
         assert!(i < self.len, "particle {i} out of range: the search holds {} particles", self.len);
         on_structure!(&self.structure, s => s.for_each_neighbour(i, f))
+    }
+
+    /// [`for_each_neighbour`](Self::for_each_neighbour) of the neighbours
+    /// closer than `reach` alone, in the same order: a query narrower than
+    /// the search's radius, which scans only the cells within its reach.
+    #[inline]
+    pub fn for_each_neighbour_within<F: FnMut(usize, Vector<D>, f64)>(&self, i: usize, reach: f64, f: F) {
+        assert!(i < self.len, "particle {i} out of range: the search holds {} particles", self.len);
+        assert!(reach <= self.radius, "the reach {reach} exceeds the search radius {}", self.radius);
+        on_structure!(&self.structure, s => s.for_each_neighbour_within(i, reach, f))
+    }
+
+    /// Records each particle's reach `R_j` (at most the radius; `reaches` in
+    /// particle order), for
+    /// [`for_each_neighbour_reaching`](Self::for_each_neighbour_reaching).
+    /// An update forgets them.
+    pub fn set_reaches(&mut self, reaches: &[f64]) {
+        assert_eq!(reaches.len(), self.len, "one reach per particle");
+        on_structure!(&mut self.structure, s => s.set_reaches(reaches))
+    }
+
+    /// Calls `f(j, r_ij, |r_ij|)` for at least every neighbour `j` of `i`
+    /// closer than `max(reach, R_j)`, with `R_j` from
+    /// [`set_reaches`](Self::set_reaches) (the pairs of symmetric lists), in
+    /// the order of [`for_each_neighbour`](Self::for_each_neighbour); it may
+    /// call it for others within the radius, which the caller drops. The cell
+    /// methods skip the cells beyond both reaches.
+    #[inline]
+    pub fn for_each_neighbour_reaching<F: FnMut(usize, Vector<D>, f64)>(&self, i: usize, reach: f64, f: F) {
+        assert!(i < self.len, "particle {i} out of range: the search holds {} particles", self.len);
+        on_structure!(&self.structure, s => s.for_each_neighbour_reaching(i, reach, f))
     }
 
     /// Calls `f(j, x − x_j, |x − x_j|)` for every particle `j` closer than the

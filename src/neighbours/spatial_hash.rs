@@ -126,7 +126,8 @@ impl<const D: usize> CellIndex<D> for BucketIndex<D> {
             });
             let b = self.hash(cell);
             let (begin, end) = (self.bucket_start[b as usize], self.bucket_start[b as usize + 1]);
-            f(Adjacent { key: b, begin, end, shift: Vector::zeros(), minimum_image });
+            // A bucket may hold cells anywhere: no gap is known.
+            f(Adjacent { key: b, begin, end, shift: Vector::zeros(), minimum_image, gap: 0.0 });
             let mut k = 0;
             loop {
                 offset[k] += 1;

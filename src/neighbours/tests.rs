@@ -78,6 +78,37 @@ fn assert_all_methods_agree<const D: usize>(domain: Domain<D>, radius: f64, posi
             let mut with_self: Vec<usize> = expect.iter().map(|e| e.0).chain([i]).collect();
             with_self.sort();
             assert_eq!(within, with_self, "{method}: point query at particle {i}");
+            // Narrower queries: the reference's neighbours closer than the reach, in the full query's order.
+            let mut full = Vec::new();
+            search.for_each_neighbour(i, |j, _, r| full.push((j, r.to_bits())));
+            for fraction in [1.0, 0.7, 0.45, 0.2] {
+                let reach = radius * fraction;
+                let mut narrow = Vec::new();
+                search.for_each_neighbour_within(i, reach, |j, _, r| narrow.push((j, r.to_bits())));
+                let expect: Vec<(usize, u64)> =
+                    full.iter().copied().filter(|&(_, r)| f64::from_bits(r) < reach).collect();
+                assert_eq!(narrow, expect, "{method}: neighbours of {i} within {reach}");
+            }
+        }
+        // Symmetric reaches: every pair closer than the wider of the two, in the full query's order.
+        let reaches: Vec<f64> =
+            (0..positions.len()).map(|i| radius * (0.2 + 0.8 * (i as f64 * 0.618).fract())).collect();
+        search.set_reaches(&reaches);
+        for i in 0..positions.len() {
+            let holds = |j: usize, r: f64| r < reaches[i].max(reaches[j]);
+            let mut full = Vec::new();
+            search.for_each_neighbour(i, |j, _, r| {
+                if holds(j, r) {
+                    full.push((j, r.to_bits()))
+                }
+            });
+            let mut reaching = Vec::new();
+            search.for_each_neighbour_reaching(i, reaches[i], |j, _, r| {
+                if holds(j, r) {
+                    reaching.push((j, r.to_bits()))
+                }
+            });
+            assert_eq!(reaching, full, "{method}: neighbours of {i} reaching it or reached");
         }
     }
 }

@@ -208,16 +208,17 @@ pub(crate) fn solve_among<K: Kernel, const D: usize>(
         if radius > among.reach {
             return Err(Unsolved::BeyondReach(radius));
         }
-        // Each pending particle searches at its own scale: the level of its
-        // `REACH · 2h`, whose radius bounds the h it may reach in this round.
+        // Each pending particle searches its own `REACH · 2h`, in the level
+        // of that radius; the reach bounds the h it may find in this round.
         let mut results: Vec<(usize, Outcome)> = Vec::with_capacity(pending.len());
         let queries = pending.iter().map(|&i| (i, SUPPORT_PER_H * REACH * out.h[i]));
         let searched =
-            for_each_level(domain, positions, among.ids, among.whole, radius, queries, |search, level, members| {
+            for_each_level(domain, positions, among.ids, among.whole, radius, queries, None, |search, _, members| {
                 results.par_extend(members.par_iter().map(|&i| {
                     let mut candidates = Vec::new();
-                    search.for_each_neighbour(i, |j, _, r| candidates.push((r, mass[j])));
-                    (i, solve_one::<K, D>(kernel, s, mass[i], out.h[i], level / SUPPORT_PER_H, &candidates))
+                    let radius = SUPPORT_PER_H * REACH * out.h[i];
+                    search.for_each_neighbour_within(i, radius, |j, _, r| candidates.push((r, mass[j])));
+                    (i, solve_one::<K, D>(kernel, s, mass[i], out.h[i], radius / SUPPORT_PER_H, &candidates))
                 }));
             });
         if let Err(e) = searched {
