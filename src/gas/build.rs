@@ -7,7 +7,7 @@ use crate::domain::Domain;
 use crate::kernels::Kernel;
 use crate::math::Vector;
 use crate::physics::springel_hernquist2002::SmoothingLengthSettings;
-use crate::scene::gas::{GasScene, InitialGas, ViscositySwitch};
+use crate::scene::gas::{GasScene, InitialGas};
 
 /// How far the search box reaches beyond an open side of the gas's box, as a
 /// fraction of the box's length on that axis.
@@ -28,7 +28,7 @@ impl GasSettings {
             force: g.force_factor(scene.gravity.is_some()),
             alpha_min: g.alpha_min,
             alpha_max: g.alpha_max,
-            switch: g.switch == ViscositySwitch::MorrisMonaghan1997,
+            switch: g.switch,
             balsara: g.balsara,
             conductivity: g.conductivity,
             entropy: g.entropy,

@@ -44,6 +44,7 @@
 
 pub mod balsara1995;
 pub mod build;
+pub mod cullen_dehnen2010;
 mod distributed;
 pub mod gingold_monaghan1977;
 pub mod morris_monaghan1997;
@@ -66,6 +67,7 @@ use crate::neighbours::{
 use crate::physics::springel_hernquist2002::{
     self as grad_h, Among, SUPPORT_PER_H, SmoothingLengthError, SmoothingLengthSettings, Unsolved,
 };
+pub use crate::scene::gas::ViscositySwitch;
 use distributed::GasRanks;
 pub use distributed::{GasDistributed, GatheredGas};
 use pair_terms::{Pass, Thermal};
@@ -87,8 +89,8 @@ pub struct GasSettings {
     pub alpha_min: f64,
     /// The viscosity switch's ceiling `α_max`.
     pub alpha_max: f64,
-    /// The Morris & Monaghan (1997) switch; without it `α = alpha_max` throughout.
-    pub switch: bool,
+    /// The viscosity switch; without one `α = alpha_max` throughout.
+    pub switch: ViscositySwitch,
     /// The Balsara (1995) limiter on the viscosity.
     pub balsara: bool,
     /// The artificial conductivity's `α_u` (0: none).
@@ -128,7 +130,7 @@ impl Default for GasSettings {
             force: 0.25,
             alpha_min: 0.1,
             alpha_max: 1.0,
-            switch: true,
+            switch: ViscositySwitch::MorrisMonaghan1997,
             balsara: false,
             conductivity: 1.0,
             entropy: false,
@@ -386,7 +388,12 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
                 )));
             }
         }
-        let alpha = vec![settings.alpha_max; n];
+        // Morris & Monaghan's α starts high and decays where nothing is
+        // compressed; Cullen & Dehnen's starts low and rises ahead of a shock.
+        let alpha = match settings.switch {
+            ViscositySwitch::CullenDehnen2010 => vec![settings.alpha_min; n],
+            _ => vec![settings.alpha_max; n],
+        };
         let mut sim = Self {
             kernel,
             domain,
@@ -463,6 +470,10 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
             alpha: self.alpha.clone(),
         };
         self.compute_rates(Thermal::Energy, &mut OneRank, 0)?;
+        if self.settings.switch == ViscositySwitch::CullenDehnen2010 {
+            // Cullen & Dehnen's d(∇·v)/dt reads the accelerations: again, with the first's.
+            self.compute_rates(Thermal::Energy, &mut OneRank, 0)?;
+        }
         if self.settings.entropy {
             let g = self.settings.gamma;
             let u = &self.particles.internal_energy;
@@ -613,7 +624,11 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
     /// predicted to tick `now` from their opening kicks: at a step's end, what
     /// its closing kick will start from.
     fn predict(&mut self, now: u64, tick: f64) {
-        let (lo, hi, switch) = (self.settings.alpha_min, self.settings.alpha_max, self.settings.switch);
+        let (lo, hi, switch) = (
+            self.settings.alpha_min,
+            self.settings.alpha_max,
+            self.settings.switch == ViscositySwitch::MorrisMonaghan1997,
+        );
         let n = self.particles.len();
         let thermal_rates: Vec<f64> = (0..n).map(|i| self.thermal_rate(i)).collect();
         let p = &self.particles;
@@ -636,7 +651,11 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
     /// `step_ticks` are set): `v`, the thermal variable and `α` by half their
     /// step's rates.
     fn kick_opening(&mut self, starting: Vec<usize>, tick: f64) {
-        let (lo, hi, switch) = (self.settings.alpha_min, self.settings.alpha_max, self.settings.switch);
+        let (lo, hi, switch) = (
+            self.settings.alpha_min,
+            self.settings.alpha_max,
+            self.settings.switch == ViscositySwitch::MorrisMonaghan1997,
+        );
         for i in starting {
             if self.particles.fixed[i] {
                 continue;
@@ -651,6 +670,10 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
             }
             if switch {
                 self.alpha[i] = (self.alpha[i] + self.rates.alpha[i] * half).clamp(lo, hi);
+            } else if self.settings.switch == ViscositySwitch::CullenDehnen2010 {
+                // The step's α, from the α_loc of its start (held in the rate's place).
+                let (h, c) = (self.particles.smoothing_length[i], self.sound_speed[i]);
+                self.alpha[i] = cullen_dehnen2010::next_alpha(self.alpha[i], self.rates.alpha[i], 2.0 * half, h, c);
             }
         }
     }
@@ -690,7 +713,11 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
         let due: Vec<usize> = (0..owned)
             .filter(|&i| !self.particles.fixed[i] && self.step_start[i] + self.step_ticks[i] == now)
             .collect();
-        let (lo, hi, switch) = (self.settings.alpha_min, self.settings.alpha_max, self.settings.switch);
+        let (lo, hi, switch) = (
+            self.settings.alpha_min,
+            self.settings.alpha_max,
+            self.settings.switch == ViscositySwitch::MorrisMonaghan1997,
+        );
         let (g, entropy) = (self.settings.gamma, self.settings.entropy);
         let mut failure = None;
         for &i in &due {
@@ -925,6 +952,7 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
             omega: &self.omega,
             pressure: &self.pressure,
             sound: &self.sound_speed,
+            acceleration: &self.rates.acceleration,
             divergence: &[],
             curl: &[],
             zeta: &[],

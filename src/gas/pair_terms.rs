@@ -3,7 +3,7 @@
 //! each particle's acceleration, energy rate and switch rate summed over
 //! its neighbours (the equations of the module above).
 
-use super::{GasSettings, Rate, balsara1995, morris_monaghan1997, price2008};
+use super::{GasSettings, Rate, ViscositySwitch, balsara1995, cullen_dehnen2010, morris_monaghan1997, price2008};
 use crate::domain::Domain;
 use crate::kernels::{Kernel, ScaledKernel};
 use crate::math::Vector;
@@ -35,6 +35,8 @@ pub(super) struct Pass<'a, K: Kernel, const D: usize> {
     pub(super) omega: &'a [f64],
     pub(super) pressure: &'a [f64],
     pub(super) sound: &'a [f64],
+    /// Every particle's last acceleration (for Cullen & Dehnen's `∇·a`).
+    pub(super) acceleration: &'a [Vector<D>],
     /// `∇·v` of every particle (for the rates, after the gradients).
     pub(super) divergence: &'a [f64],
     /// `|∇×v|` of every particle.
@@ -99,6 +101,9 @@ impl<K: Kernel, const D: usize> Pass<'_, K, D> {
         };
         let f_i_limiter = limiter(i);
         let (mut a, mut du, mut heating, mut signal) = (Vector::<D>::zeros(), 0.0, 0.0, self.sound[i]);
+        // Cullen & Dehnen's d(∇·v)/dt: Σ m_j (v_i − v_j)_b ∂_a W_ij(h_i) and Σ m_j (a_i − a_j)·∇W_ij(h_i).
+        let rate_of_divergence = s.switch == ViscositySwitch::CullenDehnen2010;
+        let (mut gradient, mut divergence_of_a) = ([[0.0f64; D]; D], 0.0);
         for &j in self.lists.neighbours(i) {
             let j = j as usize;
             let r_ij = self.domain.separation(x_i, self.x[j]);
@@ -112,6 +117,15 @@ impl<K: Kernel, const D: usize> Pass<'_, K, D> {
             let v_ij = v_i - self.v[j];
             let w = v_ij.dot(unit);
             let m_j = self.m[j];
+            if rate_of_divergence && f_i != 0.0 {
+                let grad = unit * f_i;
+                divergence_of_a -= m_j * (self.acceleration[i] - self.acceleration[j]).dot(grad);
+                for (row, &g) in gradient.iter_mut().zip(grad.0.iter()) {
+                    for (entry, &v) in row.iter_mut().zip(v_ij.0.iter()) {
+                        *entry -= m_j * v * g;
+                    }
+                }
+            }
             let other = self.pressure[j] / (self.omega[j] * self.rho[j] * self.rho[j]);
             let mut radial = -m_j * (own * f_i + other * f_j);
             du += own * m_j * w * f_i;
@@ -144,17 +158,37 @@ impl<K: Kernel, const D: usize> Pass<'_, K, D> {
             }
             a += unit * radial;
         }
-        let alpha_rate = if s.switch {
-            morris_monaghan1997::alpha_rate(
+        let alpha_rate = match s.switch {
+            ViscositySwitch::MorrisMonaghan1997 => morris_monaghan1997::alpha_rate(
                 self.alpha[i],
                 s.alpha_min,
                 s.alpha_max,
                 self.divergence[i],
                 h_i,
                 self.sound[i],
-            )
-        } else {
-            0.0
+            ),
+            // α_loc, in the rate's place: the next step starts from it.
+            ViscositySwitch::CullenDehnen2010 => {
+                let scale = 1.0 / (self.omega[i] * rho_i);
+                // d(∇·v)/dt = ∇·a − Σ_ab ∂_a v_b ∂_b v_a, with ∂_a v_b = scale · gradient[a][b].
+                let mut square = 0.0;
+                for (a, row) in gradient.iter().enumerate() {
+                    for (b, &entry) in row.iter().enumerate() {
+                        square += entry * gradient[b][a];
+                    }
+                }
+                let divergence_rate = scale * divergence_of_a - scale * scale * square;
+                cullen_dehnen2010::local_alpha(
+                    divergence_rate,
+                    self.divergence[i],
+                    self.curl[i],
+                    h_i,
+                    self.sound[i],
+                    s.alpha_min,
+                    s.alpha_max,
+                )
+            }
+            ViscositySwitch::None => 0.0,
         };
         Rate { acceleration: a, energy: du + heating, heating, alpha: alpha_rate, signal }
     }

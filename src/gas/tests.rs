@@ -3,7 +3,10 @@ use crate::gas::problems::{gresho_chan1990, kelvin_helmholtz, noh, sedov_taylor,
 use crate::kernels::bspline::Cubic;
 
 fn sod(left: usize) -> GasSimulation<Cubic, 1> {
-    let settings = GasSettings::default();
+    sod_with(left, GasSettings::default())
+}
+
+fn sod_with(left: usize, settings: GasSettings) -> GasSimulation<Cubic, 1> {
     let (domain, particles) = shock_tube::particles(Cubic, left, settings.gamma, settings.smoothing.hfact);
     GasSimulation::new(Cubic, domain, settings, particles).unwrap()
 }
@@ -34,6 +37,43 @@ fn sod_shock_tube_against_the_exact_solution() {
     assert!(rho < 9e-3 && v < 1.7e-2 && p < 1e-2, "L1 errors ρ {rho}, v {v}, p {p}");
     let plateau = shock_tube::plateau_pressure(&sim, &exact, 0.0, 0.02);
     assert!((plateau / exact.star.pressure - 1.0).abs() < 0.02, "plateau pressure {plateau}");
+    let drift = (total_energy(&sim) - e0).abs() / e0;
+    assert!(drift < 2e-3, "total energy changed by {drift:.2e}");
+}
+
+/// Sod's tube with Cullen & Dehnen's switch and no viscosity floor: the
+/// shock still raises α (ahead of it, as the flow starts to converge), so
+/// the errors stay within the bounds of Morris & Monaghan's switch, and away
+/// from the shock α falls back to nothing.
+#[test]
+fn sod_with_the_cullen_dehnen_switch_and_no_floor() {
+    let settings = GasSettings { switch: ViscositySwitch::CullenDehnen2010, alpha_min: 0.0, ..Default::default() };
+    let mut sim = sod_with(160, settings);
+    let e0 = total_energy(&sim);
+    run(&mut sim, 0.15);
+    let exact = shock_tube::exact(1.4);
+    let [rho, v, p, _u] = shock_tube::errors(&sim, &exact, 0.0, 0.45);
+    // The shock's speed from the star pressure (Toro 2009, eq. 4.59).
+    let (g, right) = (exact.gamma, exact.right);
+    let c = (g * right.pressure / right.density).sqrt();
+    let ratio = exact.star.pressure / right.pressure;
+    let shock = 0.15 * (right.velocity + c * ((g + 1.0) / (2.0 * g) * ratio + (g - 1.0) / (2.0 * g)).sqrt());
+    let near = |x: f64| (x - shock).abs() < 0.02;
+    let at_shock = (0..sim.particles.len()).filter(|&i| near(sim.particles.position[i][0]));
+    let peak = at_shock.map(|i| sim.alpha[i]).fold(0.0, f64::max);
+    // The rarefaction's head and the undisturbed gas beyond the shock.
+    let quiet: Vec<f64> = (0..sim.particles.len())
+        .filter(|&i| sim.particles.position[i][0] < -0.3 || sim.particles.position[i][0] > shock + 0.05)
+        .map(|i| sim.alpha[i])
+        .collect();
+    let quiet_mean = quiet.iter().sum::<f64>() / quiet.len() as f64;
+    eprintln!(
+        "Sod, Cullen & Dehnen: L1 ρ {rho:.3e}, v {v:.3e}, p {p:.3e}; α at the shock {peak:.3}, elsewhere {quiet_mean:.2e}"
+    );
+    assert!(rho < 9e-3 && v < 1.7e-2 && p < 1e-2, "L1 errors ρ {rho}, v {v}, p {p}");
+    assert!(peak > 0.3, "α at the shock {peak}");
+    // A fifth of Morris & Monaghan's floor, 0.1 (1.1e-2 when written).
+    assert!(quiet_mean < 0.02, "α away from the shock {quiet_mean}");
     let drift = (total_energy(&sim) - e0).abs() / e0;
     assert!(drift < 2e-3, "total energy changed by {drift:.2e}");
 }
@@ -313,7 +353,7 @@ fn the_entropy_variant_keeps_entropy_where_the_flow_is_adiabatic() {
     let settings = GasSettings {
         gamma: 5.0 / 3.0,
         entropy: true,
-        switch: false,
+        switch: ViscositySwitch::None,
         alpha_min: 0.0,
         alpha_max: 0.0,
         conductivity: 0.0,

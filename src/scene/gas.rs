@@ -27,7 +27,8 @@
 //! cfl = 0.3                     # in [0.001, 1]: dt ≤ cfl h/v_sig, v_sig = max_j(max(c_i, c_j) − 2 min(0, v_ij·r̂_ij))
 //! force = 0.25                  # in [0.001, 1]: dt ≤ force √(h/|a|); 0.03 with [gravity], where the
 //!                               # cold gas's steps are set by it (Evrard's energy: 1.5e-3 at 0.25, 1.5e-4)
-//! switch = "morris-monaghan-1997"   # the viscosity switch: "morris-monaghan-1997" | "none" (α = alpha_max)
+//! switch = "morris-monaghan-1997"   # the viscosity switch: "morris-monaghan-1997" | "cullen-dehnen-2010"
+//!                               # | "none" (α = alpha_max)
 //! alpha_min = 0.1               # in [0, alpha_max]
 //! alpha_max = 1.0               # in [0, 10]; β = 2α
 //! balsara = false               # the Balsara (1995) limiter, for shear flows
@@ -198,8 +199,14 @@ impl GasDomainConfig {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ViscositySwitch {
-    /// Morris & Monaghan (1997).
+    /// Morris & Monaghan (1997): `α` rises with the compression `−∇·v`
+    /// ([`crate::gas::morris_monaghan1997`]).
+    #[serde(rename = "morris-monaghan-1997", alias = "morris-monaghan1997")]
     MorrisMonaghan1997,
+    /// Cullen & Dehnen (2010): `α` rises with the convergence's rate
+    /// `−d(∇·v)/dt` ([`crate::gas::cullen_dehnen2010`]).
+    #[serde(rename = "cullen-dehnen-2010")]
+    CullenDehnen2010,
     /// None: `α = alpha_max`.
     None,
 }
