@@ -67,7 +67,7 @@ use crate::neighbours::{
 use crate::physics::springel_hernquist2002::{
     self as grad_h, Among, SUPPORT_PER_H, SmoothingLengthError, SmoothingLengthSettings, Unsolved,
 };
-pub use crate::scene::gas::ViscositySwitch;
+pub use crate::physics::viscosity::ViscositySwitch;
 use distributed::GasRanks;
 pub use distributed::{GasDistributed, GatheredGas};
 use pair_terms::{Pass, Thermal};

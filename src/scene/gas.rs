@@ -77,6 +77,7 @@
 
 use super::{SceneError, num, positive, vector};
 use crate::kernels::{Kernel, KernelKind};
+pub use crate::physics::viscosity::ViscositySwitch;
 use serde::{Deserialize, Serialize};
 
 /// A gas scene. See the [module documentation](self) for every key.
@@ -193,22 +194,6 @@ impl GasDomainConfig {
     pub fn is_periodic(&self, k: usize) -> bool {
         self.periodic.as_ref().is_some_and(|p| p.get(k).copied().unwrap_or(false))
     }
-}
-
-/// The viscosity switch.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum ViscositySwitch {
-    /// Morris & Monaghan (1997): `α` rises with the compression `−∇·v`
-    /// ([`crate::gas::morris_monaghan1997`]).
-    #[serde(rename = "morris-monaghan-1997", alias = "morris-monaghan1997")]
-    MorrisMonaghan1997,
-    /// Cullen & Dehnen (2010): `α` rises with the convergence's rate
-    /// `−d(∇·v)/dt` ([`crate::gas::cullen_dehnen2010`]).
-    #[serde(rename = "cullen-dehnen-2010")]
-    CullenDehnen2010,
-    /// None: `α = alpha_max`.
-    None,
 }
 
 /// `[gas]`.

@@ -16,6 +16,23 @@ pub mod muller2003;
 use super::pair::Pair;
 use crate::math::Vector;
 
+/// The switch of a gas's artificial viscosity: how each particle's `α`
+/// follows the flow, between `alpha_min` and `alpha_max` (`[gas] switch`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ViscositySwitch {
+    /// Morris & Monaghan (1997): `α` rises with the compression `−∇·v`
+    /// ([`crate::gas::morris_monaghan1997`]).
+    #[serde(rename = "morris-monaghan-1997", alias = "morris-monaghan1997")]
+    MorrisMonaghan1997,
+    /// Cullen & Dehnen (2010): `α` rises with the convergence's rate
+    /// `−d(∇·v)/dt` ([`crate::gas::cullen_dehnen2010`]).
+    #[serde(rename = "cullen-dehnen-2010")]
+    CullenDehnen2010,
+    /// None: `α = alpha_max`.
+    None,
+}
+
 /// A viscosity formulation with its coefficients.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Viscosity {
