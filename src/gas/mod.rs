@@ -603,6 +603,14 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
         Ok(span)
     }
 
+    /// `(α_min, α_max, whether α is kicked by its rate)`: Morris & Monaghan's
+    /// `dα/dt` is integrated with the particle; Cullen & Dehnen's `α` is set
+    /// at each step's start instead.
+    fn kicked_alpha(&self) -> (f64, f64, bool) {
+        let s = &self.settings;
+        (s.alpha_min, s.alpha_max, s.switch == ViscositySwitch::MorrisMonaghan1997)
+    }
+
     /// Moves every moving particle by `v dt` (the velocity of its opening
     /// kick), and predicts its density and smoothing length by its last
     /// `∇·v`, `dρ/dt = −ρ ∇·v` with `ρ h^D` held (as GADGET and SWIFT drift
@@ -624,11 +632,7 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
     /// predicted to tick `now` from their opening kicks: at a step's end, what
     /// its closing kick will start from.
     fn predict(&mut self, now: u64, tick: f64) {
-        let (lo, hi, switch) = (
-            self.settings.alpha_min,
-            self.settings.alpha_max,
-            self.settings.switch == ViscositySwitch::MorrisMonaghan1997,
-        );
+        let (lo, hi, switch) = self.kicked_alpha();
         let n = self.particles.len();
         let thermal_rates: Vec<f64> = (0..n).map(|i| self.thermal_rate(i)).collect();
         let p = &self.particles;
@@ -651,11 +655,7 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
     /// `step_ticks` are set): `v`, the thermal variable and `α` by half their
     /// step's rates.
     fn kick_opening(&mut self, starting: Vec<usize>, tick: f64) {
-        let (lo, hi, switch) = (
-            self.settings.alpha_min,
-            self.settings.alpha_max,
-            self.settings.switch == ViscositySwitch::MorrisMonaghan1997,
-        );
+        let (lo, hi, switch) = self.kicked_alpha();
         for i in starting {
             if self.particles.fixed[i] {
                 continue;
@@ -713,11 +713,7 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
         let due: Vec<usize> = (0..owned)
             .filter(|&i| !self.particles.fixed[i] && self.step_start[i] + self.step_ticks[i] == now)
             .collect();
-        let (lo, hi, switch) = (
-            self.settings.alpha_min,
-            self.settings.alpha_max,
-            self.settings.switch == ViscositySwitch::MorrisMonaghan1997,
-        );
+        let (lo, hi, switch) = self.kicked_alpha();
         let (g, entropy) = (self.settings.gamma, self.settings.entropy);
         let mut failure = None;
         for &i in &due {
