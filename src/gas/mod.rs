@@ -70,7 +70,7 @@ use crate::physics::springel_hernquist2002::{
 pub use crate::physics::viscosity::ViscositySwitch;
 use distributed::GasRanks;
 pub use distributed::{GasDistributed, GatheredGas};
-use pair_terms::{Pass, Thermal};
+use pair_terms::{Pass, Thermal, VelocityGradients};
 use rayon::prelude::*;
 use std::fmt;
 
@@ -844,7 +844,7 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
         let rows: Vec<usize> =
             (0..owned).filter(|&i| self.particles.fixed[i] || self.step_start[i] + self.step_ticks[i] == now).collect();
         let every = rows.len() == owned;
-        let found = loop {
+        let (found, gradients) = loop {
             let solved = {
                 let p = &self.particles;
                 let gather = &*ranks;
@@ -861,6 +861,9 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
                     reach: ranks.reach(),
                     largest: &largest,
                 };
+                // ∇·v and |∇×v| at each solved h, over the solve's candidates:
+                // the limiter of the viscosity needs them.
+                let gradients = VelocityGradients { kernel: self.kernel, v: &self.predicted.velocity, m: &p.mass };
                 grad_h::solve_among(
                     self.kernel,
                     s.smoothing,
@@ -869,6 +872,7 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
                     &p.mass,
                     &p.smoothing_length,
                     &among,
+                    &gradients,
                 )
             };
             match solved {
@@ -954,13 +958,10 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
             zeta: &[],
             constant: 0.0,
         };
-        // ∇·v and |∇×v| first: the limiter of the viscosity needs them.
-        let gradients: Vec<(f64, f64)> = rows.par_iter().map(|&i| pass.velocity_gradients(i)).collect();
         let mut divergence = std::mem::take(&mut self.divergence);
         let mut curl = std::mem::take(&mut self.curl);
-        for (&i, (div, rot)) in rows.iter().zip(gradients) {
-            divergence[i] = div;
-            curl[i] = rot;
+        for &i in &rows {
+            (divergence[i], curl[i]) = gradients[i];
         }
         if s.balsara {
             // The limiter of a pair reads both particles' gradients.

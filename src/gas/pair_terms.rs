@@ -8,6 +8,7 @@ use crate::domain::Domain;
 use crate::kernels::{Kernel, ScaledKernel};
 use crate::math::Vector;
 use crate::neighbours::NeighbourLists;
+use crate::physics::springel_hernquist2002::{AtSolved, Candidate, SUPPORT_PER_H};
 
 /// The thermal variable a rate evaluation is given.
 #[derive(Clone, Copy)]
@@ -47,30 +48,44 @@ pub(super) struct Pass<'a, K: Kernel, const D: usize> {
     pub(super) constant: f64,
 }
 
-impl<K: Kernel, const D: usize> Pass<'_, K, D> {
-    /// `(∇·v_i, |∇×v_i|)`, from the neighbours within `H_i`.
-    pub(super) fn velocity_gradients(&self, i: usize) -> (f64, f64) {
+/// `(∇·v_i, |∇×v_i|)` at each particle's solved `h`, from its neighbours
+/// within `H_i` (Price 2012, eqs. 101–103, with the grad-h factor `Ω_i`):
+/// `∇·v_i = −Σ_j m_j v_ij·∇W_ij(h_i) / (Ω_i ρ_i)` and the curl likewise, summed
+/// over the smoothing-length solve's candidates.
+pub(super) struct VelocityGradients<'a, K, const D: usize> {
+    /// The kernel.
+    pub(super) kernel: K,
+    /// Every particle's velocity.
+    pub(super) v: &'a [Vector<D>],
+    /// Every particle's mass.
+    pub(super) m: &'a [f64],
+}
+
+impl<K: Kernel, const D: usize> AtSolved<D> for VelocityGradients<'_, K, D> {
+    type Value = (f64, f64);
+
+    fn at_solved(&self, i: usize, h: f64, rho: f64, omega: f64, candidates: &[Candidate<D>]) -> (f64, f64) {
+        let w = ScaledKernel::<K, D>::new(self.kernel, SUPPORT_PER_H * h);
         let (mut div, mut curl) = (0.0, [0.0f64; 3]);
-        let w = &self.w[i];
-        for &j in self.lists.neighbours(i) {
-            let j = j as usize;
-            let r_ij = self.domain.separation(self.x[i], self.x[j]);
-            let r = r_ij.norm();
-            if r >= w.support_radius() || r == 0.0 {
+        for c in candidates {
+            if c.r >= w.support_radius() || c.r == 0.0 {
                 continue;
             }
-            let grad = r_ij * (w.dw_dr(r) / r);
+            let j = c.j as usize;
+            let grad = c.r_ij * (w.dw_dr(c.r) / c.r);
             let v_ij = self.v[i] - self.v[j];
             div -= self.m[j] * v_ij.dot(grad);
-            let c = cross(v_ij, grad);
+            let cross = cross(v_ij, grad);
             for k in 0..3 {
-                curl[k] -= self.m[j] * c[k];
+                curl[k] -= self.m[j] * cross[k];
             }
         }
-        let scale = 1.0 / (self.omega[i] * self.rho[i]);
+        let scale = 1.0 / (omega * rho);
         (div * scale, (curl[0] * curl[0] + curl[1] * curl[1] + curl[2] * curl[2]).sqrt() * scale)
     }
+}
 
+impl<K: Kernel, const D: usize> Pass<'_, K, D> {
     /// `ζ_i/Ω_i` of Price & Monaghan (2007): `ζ_i = (∂h_i/∂ρ_i) Σ_j m_j
     /// ∂φ(r_ij, h_i)/∂h_i`, over the neighbours within `H_i` and the particle
     /// itself, with `∂h/∂ρ = −h/(Dρ)` (the product is the same in `h` or `H`).

@@ -483,3 +483,64 @@ fn a_polytrope_stays_in_equilibrium() {
     assert!(relaxed < 0.02, "the relaxed star's central density changed by up to {relaxed:.4}");
     assert!(relaxed < 0.5 * raw, "the central density changed by up to {relaxed:.4} relaxed, {raw:.4} not");
 }
+
+/// `∇·v` and `|∇×v|` as the smoothing-length solve sums them: over a lattice
+/// moving with a linear field `v = A x`, the divergence `tr A` and the curl's
+/// length to the lattice sums' error, and each particle's values those of a
+/// brute-force sum over every particle at its solved `h`, `ρ` and `Ω`.
+#[test]
+fn velocity_gradients_of_a_linear_field_at_the_solved_smoothing_lengths() {
+    use crate::physics::springel_hernquist2002::{SmoothingLengthSettings, solve_among};
+    let (domain, p) = crate::setup::BoxSetup::new(14, 1.0).build::<3>().unwrap();
+    let n = p.len();
+    let a = [[0.3, 0.5, -0.2], [0.1, -0.7, 0.4], [0.6, 0.2, 0.9]];
+    let v: Vec<Vector<3>> = p
+        .position
+        .iter()
+        .map(|x| Vector::new([0, 1, 2].map(|r| (0..3).map(|c| a[r][c] * x[c]).sum::<f64>())))
+        .collect();
+    let ids: Vec<u64> = (0..n as u64).collect();
+    let among = Among { owned: n, rows: None, ids: &ids, whole: None, reach: f64::INFINITY, largest: &|x| x };
+    let gradients = VelocityGradients { kernel: Cubic, v: &v, m: &p.mass };
+    let settings = SmoothingLengthSettings::default();
+    let (found, values) =
+        solve_among(Cubic, settings, &domain, &p.position, &p.mass, &vec![0.1; n], &among, &gradients).unwrap();
+    let curl = [a[2][1] - a[1][2], a[0][2] - a[2][0], a[1][0] - a[0][1]];
+    let curl_length = (curl[0] * curl[0] + curl[1] * curl[1] + curl[2] * curl[2]).sqrt();
+    let mut interior = 0;
+    for i in 0..n {
+        // Away from the box's faces, where the field does not wrap.
+        if p.position[i].0.iter().any(|&c| !(0.3..0.7).contains(&c)) {
+            continue;
+        }
+        interior += 1;
+        let (div, rot) = values[i];
+        assert!((div - 0.5).abs() < 0.01 * 0.5, "particle {i}: ∇·v {div}, tr A 0.5");
+        assert!((rot - curl_length).abs() < 0.01 * curl_length, "particle {i}: |∇×v| {rot} against {curl_length}");
+        let w = ScaledKernel::<Cubic, 3>::new(Cubic, SUPPORT_PER_H * found.h[i]);
+        let (mut div_sum, mut curl_sum) = (0.0, [0.0; 3]);
+        for j in (0..n).filter(|&j| j != i) {
+            let r_ij = domain.separation(p.position[i], p.position[j]);
+            let r = r_ij.norm();
+            let grad = r_ij * (w.dw_dr(r) / r);
+            let v_ij = v[i] - v[j];
+            div_sum -= p.mass[j] * v_ij.dot(grad);
+            let c = [
+                v_ij[1] * grad[2] - v_ij[2] * grad[1],
+                v_ij[2] * grad[0] - v_ij[0] * grad[2],
+                v_ij[0] * grad[1] - v_ij[1] * grad[0],
+            ];
+            for k in 0..3 {
+                curl_sum[k] -= p.mass[j] * c[k];
+            }
+        }
+        let scale = 1.0 / (found.omega[i] * found.density[i]);
+        let brute = (div_sum * scale, scale * curl_sum.iter().map(|c| c * c).sum::<f64>().sqrt());
+        assert!(
+            (div - brute.0).abs() < 1e-12 && (rot - brute.1).abs() < 1e-12,
+            "particle {i}: {:?} vs {brute:?}",
+            (div, rot)
+        );
+    }
+    assert!(interior > 100, "{interior} interior particles");
+}

@@ -15,11 +15,13 @@
 //! searches each particle at its own scale instead: level `k` is a search at
 //! `largest · 2^−k`, and a particle is queried in the deepest level whose
 //! radius still covers its own, so its candidates are within twice its
-//! radius. Symmetric lists are then the gather lists merged with their
-//! transpose (`j` holds `i` in its reach), in id order.
+//! radius. A symmetric row holds the neighbours found at its own level (those
+//! whose reach is at most that level's radius) and those of the shallower
+//! levels whose reach holds the row ([`fill_symmetric_lists_of_rows`]).
 //!
 //! The lists are exact: the tests compare both paths with brute force.
 
+use super::lists::CHUNK_ROWS;
 use super::{Method, NeighbourLists, NeighbourSearch, SearchError, Whole};
 use crate::domain::Domain;
 use crate::math::Vector;
@@ -153,9 +155,9 @@ pub fn for_each_level<const D: usize>(
 /// Fills `lists` with the first `rows` particles' neighbours within their
 /// reach, as [`fill_adaptive_lists_of`] does, over levelled searches
 /// ([`for_each_level`]); `largest` is at least every radius (of all ranks).
-/// Gather rows come in their level search's order; symmetric rows in the
-/// order of the neighbours' ids. Either order depends on the particles near
-/// the row's only, not on how many ranks hold the set.
+/// Gather rows come in their level search's order; symmetric rows are
+/// [`fill_symmetric_lists_of_rows`]'s of every row. Either order depends on
+/// the particles near the row's only, not on how many ranks hold the set.
 #[allow(clippy::too_many_arguments)]
 pub fn fill_adaptive_lists_in_levels<const D: usize>(
     domain: &Domain<D>,
@@ -172,28 +174,26 @@ pub fn fill_adaptive_lists_in_levels<const D: usize>(
     assert_eq!(radii.len(), n, "one radius per particle");
     assert_eq!(ids.len(), n, "one id per particle");
     assert!(rows <= n, "{rows} rows of {n} particles");
-    // Gather rows: the rows asked for, and for symmetric lists every particle's,
-    // whose transpose brings the neighbours whose reach is the wider.
-    let gathered = match reach {
-        Reach::Gather => rows,
-        Reach::Symmetric => n,
-    };
-    let mut gather: Vec<Vec<u32>> = vec![Vec::new(); gathered];
+    if reach == Reach::Symmetric {
+        let every: Vec<usize> = (0..rows).collect();
+        return fill_symmetric_lists_of_rows(domain, positions, ids, whole, radii, largest, &every, rows, lists);
+    }
+    let mut gather: Vec<Vec<u32>> = vec![Vec::new(); rows];
     for_each_level(
         domain,
         positions,
         ids,
         whole,
         largest,
-        (0..gathered).map(|i| (i, radii[i])),
+        (0..rows).map(|i| (i, radii[i])),
         None,
         |search, _, members| {
             let found: Vec<Vec<u32>> = members
                 .par_iter()
-                .map(|&i| {
-                    let mut row = Vec::new();
+                .map_init(Vec::new, |row: &mut Vec<u32>, &i| {
+                    row.clear();
                     search.for_each_neighbour_within(i, radii[i], |j, _, _| row.push(j as u32));
-                    row
+                    row.to_vec()
                 })
                 .collect();
             for (&i, row) in members.iter().zip(found) {
@@ -202,39 +202,20 @@ pub fn fill_adaptive_lists_in_levels<const D: usize>(
         },
     )?;
     lists.row_of.clear();
-    match reach {
-        Reach::Gather => lists.fill_rows(rows, |i, out| out.extend_from_slice(&gather[i])),
-        Reach::Symmetric => {
-            let mut transpose: Vec<Vec<u32>> = vec![Vec::new(); rows];
-            for (j, row) in gather.iter().enumerate() {
-                for &i in row {
-                    if (i as usize) < rows {
-                        transpose[i as usize].push(j as u32);
-                    }
-                }
-            }
-            lists.fill_rows(rows, |i, out| {
-                let begin = out.len();
-                out.extend_from_slice(&gather[i]);
-                out.extend_from_slice(&transpose[i]);
-                let row = &mut out[begin..];
-                row.sort_unstable_by_key(|&j| ids[j as usize]);
-                let kept = dedup_sorted(row);
-                out.truncate(begin + kept);
-            });
-        }
-    }
+    lists.fill_rows(rows, |i, out| out.extend_from_slice(&gather[i]));
     Ok(())
 }
 
-/// Symmetric lists (`|r_ij| < max(H_i, H_j)`, in id order) for the particles
-/// `rows` only, of the first `owned` (the others get empty rows): the lists
-/// of the particles active on a substep of individual time steps. A row's
+/// Symmetric lists (`|r_ij| < max(H_i, H_j)`) for the particles `rows`
+/// only, of the first `owned` (the others get empty rows): the lists of the
+/// particles active on a substep of individual time steps. A row's
 /// neighbours of smaller or equal reach come from a search at the row's own
 /// level over every particle; those whose reach is the wider, from a search
 /// at each shallower level over that level's particles alone, so no
-/// particle outside the rows is queried. The same lists as
-/// [`fill_adaptive_lists_in_levels`] gives those rows (a test).
+/// particle outside the rows is queried. A row is in
+/// its level search's order, or, where neighbours of a shallower level join
+/// it, in id order: either depends on the particles near the row only, not
+/// on how many ranks hold the set.
 #[allow(clippy::too_many_arguments)]
 pub fn fill_symmetric_lists_of_rows<const D: usize>(
     domain: &Domain<D>,
@@ -251,7 +232,10 @@ pub fn fill_symmetric_lists_of_rows<const D: usize>(
     assert_eq!(radii.len(), n, "one radius per particle");
     assert_eq!(ids.len(), n, "one id per particle");
     assert!(owned <= n, "{owned} rows of {n} particles");
+    // Each row's neighbours from its own level (in its search's order), and those
+    // found from the shallower levels (whose reach is the wider).
     let mut found: Vec<Vec<u32>> = vec![Vec::new(); rows.len()];
+    let mut wider: Vec<Vec<u32>> = vec![Vec::new(); rows.len()];
     let mut slot = vec![usize::MAX; owned];
     for (s, &i) in rows.iter().enumerate() {
         slot[i] = s;
@@ -269,14 +253,14 @@ pub fn fill_symmetric_lists_of_rows<const D: usize>(
         |search, _, members| {
             let rows_found: Vec<Vec<u32>> = members
                 .par_iter()
-                .map(|&i| {
-                    let mut row = Vec::new();
+                .map_init(Vec::new, |row: &mut Vec<u32>, &i| {
+                    row.clear();
                     search.for_each_neighbour_reaching(i, radii[i], |j, _, r| {
                         if r < radii[i].max(radii[j]) {
                             row.push(j as u32);
                         }
                     });
-                    row
+                    row.to_vec()
                 })
                 .collect();
             for (&i, row) in members.iter().zip(rows_found) {
@@ -320,33 +304,40 @@ pub fn fill_symmetric_lists_of_rows<const D: usize>(
             })
             .collect();
         for (s, row) in extra {
-            found[s].extend(row);
+            wider[s].extend(row);
         }
     }
-    for row in &mut found {
-        row.sort_unstable_by_key(|&j| ids[j as usize]);
-        let kept = dedup_sorted(row);
-        row.truncate(kept);
-    }
     lists.row_of.clear();
-    lists.fill_rows(owned, |i, out| {
-        if slot[i] != usize::MAX {
-            out.extend_from_slice(&found[slot[i]]);
+    lists.fill_chunks(owned, |first, chunk| {
+        let mut keyed = Vec::new();
+        for &s in &slot[first..(first + CHUNK_ROWS).min(owned)] {
+            if s != usize::MAX {
+                if wider[s].is_empty() {
+                    chunk.indices.extend_from_slice(&found[s]);
+                } else {
+                    keyed.clear();
+                    keyed.extend(found[s].iter().chain(&wider[s]).map(|&j| (ids[j as usize], j)));
+                    append_in_id_order(&mut keyed, &mut chunk.indices);
+                }
+            }
+            chunk.ends.push(chunk.indices.len() as u32);
         }
     });
     Ok(())
 }
 
-/// Moves the distinct values of a sorted slice to its front; returns their count.
-fn dedup_sorted(row: &mut [u32]) -> usize {
-    let mut kept = 0;
-    for k in 0..row.len() {
-        if kept == 0 || row[k] != row[kept - 1] {
-            row[kept] = row[k];
-            kept += 1;
+/// Sorts `keyed` (pairs `(id, index)`, each id of one particle) by id and
+/// appends their indices to `out`, each once. The ids travel with the
+/// indices, so the sort reads no other array.
+fn append_in_id_order(keyed: &mut [(u64, u32)], out: &mut Vec<u32>) {
+    keyed.sort_unstable_by_key(|&(id, _)| id);
+    let mut last = None;
+    for &(id, j) in keyed.iter() {
+        if last != Some(id) {
+            out.push(j);
+            last = Some(id);
         }
     }
-    kept
 }
 
 #[cfg(test)]
@@ -420,7 +411,7 @@ mod tests {
     }
 
     #[test]
-    fn levelled_lists_are_brute_force_in_id_order() {
+    fn levelled_lists_are_brute_force_in_an_order_of_the_ids_and_positions() {
         for periodic in [false, true] {
             let domain = if periodic { Domain::<2>::periodic_cube(1.0) } else { Domain::<2>::open_cube(1.0) }.unwrap();
             let (x, mut h) = cloud(&domain);
@@ -438,12 +429,24 @@ mod tests {
                 let mut lists = NeighbourLists::new();
                 fill_adaptive_lists_in_levels(&domain, &x, &ids, None, &h, largest, reach, x.len(), &mut lists)
                     .unwrap();
+                // The same set in reverse index order: each row's neighbours,
+                // as ids, come in the same order (it depends on the ids and
+                // positions alone, as on any number of ranks).
+                let x_r: Vec<Vector<2>> = x.iter().rev().copied().collect();
+                let ids_r: Vec<u64> = ids.iter().rev().copied().collect();
+                let h_r: Vec<f64> = h.iter().rev().copied().collect();
+                let mut lists_r = NeighbourLists::new();
+                fill_adaptive_lists_in_levels(&domain, &x_r, &ids_r, None, &h_r, largest, reach, x.len(), &mut lists_r)
+                    .unwrap();
                 let mut pairs = 0;
                 for i in 0..x.len() {
                     let got = lists.neighbours(i).to_vec();
-                    if reach == Reach::Symmetric {
-                        assert!(got.windows(2).all(|w| ids[w[0] as usize] < ids[w[1] as usize]), "id order, row {i}");
-                    }
+                    let as_ids = |row: &[u32], ids: &[u64]| row.iter().map(|&j| ids[j as usize]).collect::<Vec<_>>();
+                    assert_eq!(
+                        as_ids(&got, &ids),
+                        as_ids(lists_r.neighbours(x.len() - 1 - i), &ids_r),
+                        "{reach:?} periodic {periodic}: row {i}'s order depends on the indices"
+                    );
                     let mut sorted = got.clone();
                     sorted.sort_unstable();
                     assert_eq!(
@@ -471,7 +474,9 @@ mod tests {
             .unwrap();
         assert_eq!(lists.len(), rows);
         for i in 0..rows {
-            assert_eq!(lists.neighbours(i), brute_force(&domain, &x, &h, Reach::Symmetric, i).as_slice(), "row {i}");
+            let mut got = lists.neighbours(i).to_vec();
+            got.sort_unstable();
+            assert_eq!(got, brute_force(&domain, &x, &h, Reach::Symmetric, i), "row {i}");
         }
     }
 
@@ -491,7 +496,9 @@ mod tests {
             let mut pairs = 0;
             for i in 0..owned {
                 let expected = if i % 3 == 0 { brute_force(&domain, &x, &h, Reach::Symmetric, i) } else { Vec::new() };
-                assert_eq!(lists.neighbours(i), expected.as_slice(), "row {i}");
+                let mut got = lists.neighbours(i).to_vec();
+                got.sort_unstable();
+                assert_eq!(got, expected, "row {i}");
                 pairs += expected.len();
             }
             assert!(pairs > rows.len(), "the rows have neighbours");

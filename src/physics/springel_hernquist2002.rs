@@ -112,11 +112,12 @@ pub fn solve<K: Kernel, const D: usize>(
     let ids: Vec<u64> = (0..positions.len() as u64).collect();
     let among =
         Among { owned: positions.len(), rows: None, ids: &ids, whole: None, reach: f64::INFINITY, largest: &|x| x };
-    solve_among(kernel, settings, domain, positions, mass, h, &among).map_err(|unsolved| match unsolved {
-        Unsolved::Failed(e) => e,
+    match solve_among(kernel, settings, domain, positions, mass, h, &among, &()) {
+        Ok((found, _)) => Ok(found),
+        Err(Unsolved::Failed(e)) => Err(e),
         // One set: nothing lies beyond its reach, and no one else fails.
-        Unsolved::BeyondReach(_) | Unsolved::Elsewhere => unreachable!("a solve of one whole set"),
-    })
+        Err(Unsolved::BeyondReach(_) | Unsolved::Elsewhere) => unreachable!("a solve of one whole set"),
+    }
 }
 
 /// The part of a particle set one rank solves: particles `0..owned` are
@@ -148,6 +149,37 @@ pub(crate) enum Unsolved {
     Elsewhere,
 }
 
+/// A candidate neighbour `j` of a particle `i` being solved: its index, the
+/// separation `x_i − x_j` and its length.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Candidate<const D: usize> {
+    /// `j`.
+    pub j: u32,
+    /// `x_i − x_j` (the minimum image).
+    pub r_ij: Vector<D>,
+    /// `|x_i − x_j|`.
+    pub r: f64,
+}
+
+/// A sum over a particle's neighbours at its solved `h`, taken while its
+/// candidates are at hand: one search serves the solve and the sum.
+pub(crate) trait AtSolved<const D: usize>: Sync {
+    /// The sum's value; `Default` for the particles not solved.
+    type Value: Send + Copy + Default;
+    /// Whether the candidates are recorded for [`at_solved`](Self::at_solved).
+    const CANDIDATES: bool = true;
+    /// The value of particle `i` at its `h`, `ρ` and `Ω`, over its
+    /// candidates: every particle within `2h` of it, and some farther ones.
+    fn at_solved(&self, i: usize, h: f64, rho: f64, omega: f64, candidates: &[Candidate<D>]) -> Self::Value;
+}
+
+/// No sum.
+impl<const D: usize> AtSolved<D> for () {
+    type Value = ();
+    const CANDIDATES: bool = false;
+    fn at_solved(&self, _: usize, _: f64, _: f64, _: f64, _: &[Candidate<D>]) {}
+}
+
 /// How far the first round of a solve from guesses of at most `largest_h` searches.
 pub(crate) fn first_reach(largest_h: f64) -> f64 {
     SUPPORT_PER_H * REACH * largest_h
@@ -158,8 +190,11 @@ pub(crate) fn first_reach(largest_h: f64) -> f64 {
 /// largest pending `h` of all ranks), with the candidates of a cell in id
 /// order and the whole set's cells, so each particle sums its candidates in
 /// the order it would in the whole set, and gets the same bits. Every rank runs the same rounds; a
-/// failure anywhere ends them everywhere. Returns the solved particles' values.
-pub(crate) fn solve_among<K: Kernel, const D: usize>(
+/// failure anywhere ends them everywhere. Returns the solved particles' values,
+/// and `sum`'s value of each at its solved `h` (in particle order, `Default`
+/// for the particles not solved).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn solve_among<K: Kernel, const D: usize, A: AtSolved<D>>(
     kernel: K,
     settings: SmoothingLengthSettings,
     domain: &Domain<D>,
@@ -167,7 +202,8 @@ pub(crate) fn solve_among<K: Kernel, const D: usize>(
     mass: &[f64],
     h: &[f64],
     among: &Among<'_, D>,
-) -> Result<SmoothingLengths, Unsolved> {
+    sum: &A,
+) -> Result<(SmoothingLengths, Vec<A::Value>), Unsolved> {
     let s = settings;
     assert_eq!(positions.len(), mass.len(), "one mass per particle");
     assert_eq!(positions.len(), h.len(), "one guess per particle");
@@ -175,6 +211,7 @@ pub(crate) fn solve_among<K: Kernel, const D: usize>(
     let n = among.owned;
     let mut out =
         SmoothingLengths { h: h[..n].to_vec(), density: vec![0.0; n], omega: vec![0.0; n], ..Default::default() };
+    let mut values = vec![A::Value::default(); n];
     let mut failure = if !(s.hfact > 0.0 && s.hfact.is_finite()) {
         Some(SmoothingLengthError::Settings(format!("hfact = {}; it must be positive", s.hfact)))
     } else if !(s.tolerance > 0.0 && s.tolerance < 0.1) {
@@ -201,7 +238,7 @@ pub(crate) fn solve_among<K: Kernel, const D: usize>(
             return Err(failure.map_or(Unsolved::Elsewhere, Unsolved::Failed));
         }
         if largest == 0.0 {
-            return Ok(out);
+            return Ok((out, values));
         }
         out.rounds += 1;
         let radius = SUPPORT_PER_H * REACH * largest;
@@ -210,16 +247,31 @@ pub(crate) fn solve_among<K: Kernel, const D: usize>(
         }
         // Each pending particle searches its own `REACH · 2h`, in the level
         // of that radius; the reach bounds the h it may find in this round.
-        let mut results: Vec<(usize, Outcome)> = Vec::with_capacity(pending.len());
+        let mut results: Vec<(usize, Outcome, A::Value)> = Vec::with_capacity(pending.len());
         let queries = pending.iter().map(|&i| (i, SUPPORT_PER_H * REACH * out.h[i]));
         let searched =
             for_each_level(domain, positions, among.ids, among.whole, radius, queries, None, |search, _, members| {
-                results.par_extend(members.par_iter().map(|&i| {
-                    let mut candidates = Vec::new();
-                    let radius = SUPPORT_PER_H * REACH * out.h[i];
-                    search.for_each_neighbour_within(i, radius, |j, _, r| candidates.push((r, mass[j])));
-                    (i, solve_one::<K, D>(kernel, s, mass[i], out.h[i], radius / SUPPORT_PER_H, &candidates))
-                }));
+                let solved = members.par_iter().map_init(
+                    || (Vec::new(), Vec::new()),
+                    |(masses, candidates): &mut (Vec<(f64, f64)>, Vec<Candidate<D>>), &i| {
+                        masses.clear();
+                        candidates.clear();
+                        let radius = SUPPORT_PER_H * REACH * out.h[i];
+                        search.for_each_neighbour_within(i, radius, |j, r_ij, r| {
+                            masses.push((r, mass[j]));
+                            if A::CANDIDATES {
+                                candidates.push(Candidate { j: j as u32, r_ij, r });
+                            }
+                        });
+                        let outcome = solve_one::<K, D>(kernel, s, mass[i], out.h[i], radius / SUPPORT_PER_H, masses);
+                        let value = match outcome.result {
+                            Some((rho, omega)) => sum.at_solved(i, outcome.h, rho, omega, candidates),
+                            None => A::Value::default(),
+                        };
+                        (i, outcome, value)
+                    },
+                );
+                results.par_extend(solved);
             });
         if let Err(e) = searched {
             failure = Some(SmoothingLengthError::Search(e));
@@ -227,9 +279,10 @@ pub(crate) fn solve_among<K: Kernel, const D: usize>(
             continue;
         }
         // In particle order, whatever the levels: the first failure named is the lowest index's.
-        results.sort_unstable_by_key(|&(i, _)| i);
+        results.sort_unstable_by_key(|&(i, ..)| i);
         pending.clear();
-        for (i, outcome) in results {
+        for (i, outcome, value) in results {
+            values[i] = value;
             out.iterations += outcome.iterations as u64;
             out.h[i] = outcome.h;
             match outcome.result {
