@@ -1,5 +1,6 @@
 //! The pair terms of one rate evaluation of the gas: the velocity
-//! gradients (∇·v, |∇×v|), the adaptive-softening term of self-gravity, and
+//! gradients (∇·v, |∇×v|, summed over the smoothing-length solve's
+//! candidates), the adaptive-softening term of self-gravity, and
 //! each particle's acceleration, energy rate and switch rate summed over
 //! its neighbours (the equations of the module above).
 
