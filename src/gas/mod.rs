@@ -955,6 +955,8 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
             acceleration: &self.rates.acceleration,
             divergence: &[],
             curl: &[],
+            pressure_term: &[],
+            limiter: &[],
             zeta: &[],
             constant: 0.0,
         };
@@ -970,6 +972,10 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
         }
         pass.divergence = &divergence;
         pass.curl = &curl;
+        let pressure_terms = pair_terms::pressure_terms(&self.pressure, &self.omega, &self.density);
+        let limiters = pair_terms::limiters(s.balsara, &divergence, &curl, &self.sound_speed, &p.smoothing_length);
+        pass.pressure_term = &pressure_terms;
+        pass.limiter = &limiters;
         // The adaptive-softening term of every particle, ghosts' from their owners.
         let mut zeta = std::mem::take(&mut self.softening_term);
         if let (Some(_), Some(softening)) = (s.gravity, &self.softening) {

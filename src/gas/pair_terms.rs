@@ -43,6 +43,10 @@ pub(super) struct Pass<'a, K: Kernel, const D: usize> {
     pub(super) divergence: &'a [f64],
     /// `|∇×v|` of every particle.
     pub(super) curl: &'a [f64],
+    /// `P/(Ω ρ²)` of every particle, the pressure force's factor.
+    pub(super) pressure_term: &'a [f64],
+    /// The Balsara factor of every particle (1 without the limiter).
+    pub(super) limiter: &'a [f64],
     /// `ζ_i/Ω_i` of every particle, the adaptive-softening term (with self-gravity).
     pub(super) zeta: &'a [f64],
     /// `G` (0: no self-gravity).
@@ -86,6 +90,19 @@ impl<K: Kernel, const D: usize> AtSolved<D> for VelocityGradients<'_, K, D> {
     }
 }
 
+/// `P_i/(Ω_i ρ_i²)` of every particle.
+pub(super) fn pressure_terms(pressure: &[f64], omega: &[f64], rho: &[f64]) -> Vec<f64> {
+    pressure.iter().zip(omega).zip(rho).map(|((p, omega), rho)| p / (omega * rho * rho)).collect()
+}
+
+/// Every particle's Balsara factor, or 1 without the limiter.
+pub(super) fn limiters(balsara: bool, divergence: &[f64], curl: &[f64], sound: &[f64], h: &[f64]) -> Vec<f64> {
+    if !balsara {
+        return vec![1.0; sound.len()];
+    }
+    (0..sound.len()).map(|k| balsara1995::limiter(divergence[k], curl[k], sound[k], h[k])).collect()
+}
+
 impl<K: Kernel, const D: usize> Pass<'_, K, D> {
     /// `ζ_i/Ω_i` of Price & Monaghan (2007): `ζ_i = (∂h_i/∂ρ_i) Σ_j m_j
     /// ∂φ(r_ij, h_i)/∂h_i`, over the neighbours within `H_i` and the particle
@@ -107,15 +124,8 @@ impl<K: Kernel, const D: usize> Pass<'_, K, D> {
     pub(super) fn rates(&self, i: usize) -> Rate<D> {
         let s = self.settings;
         let (x_i, v_i, h_i, rho_i) = (self.x[i], self.v[i], self.h[i], self.rho[i]);
-        let own = self.pressure[i] / (self.omega[i] * rho_i * rho_i);
-        let limiter = |k: usize| {
-            if s.balsara {
-                balsara1995::limiter(self.divergence[k], self.curl[k], self.sound[k], self.h[k])
-            } else {
-                1.0
-            }
-        };
-        let f_i_limiter = limiter(i);
+        let own = self.pressure_term[i];
+        let f_i_limiter = self.limiter[i];
         let (mut a, mut du, mut heating, mut signal) = (Vector::<D>::zeros(), 0.0, 0.0, self.sound[i]);
         // Cullen & Dehnen's d(∇·v)/dt: Σ m_j (v_i − v_j)_b ∂_a W_ij(h_i) and Σ m_j (a_i − a_j)·∇W_ij(h_i).
         let rate_of_divergence = s.switch == ViscositySwitch::CullenDehnen2010;
@@ -142,7 +152,7 @@ impl<K: Kernel, const D: usize> Pass<'_, K, D> {
                     }
                 }
             }
-            let other = self.pressure[j] / (self.omega[j] * self.rho[j] * self.rho[j]);
+            let other = self.pressure_term[j];
             let mut radial = -m_j * (own * f_i + other * f_j);
             du += own * m_j * w * f_i;
             let f_mean = 0.5 * (f_i + f_j);
@@ -152,7 +162,7 @@ impl<K: Kernel, const D: usize> Pass<'_, K, D> {
             if w < 0.0 {
                 let h_mean = 0.5 * (h_i + self.h[j]);
                 let mu = h_mean * v_ij.dot(r_ij) / (r * r + 0.01 * h_mean * h_mean);
-                let alpha = 0.5 * (self.alpha[i] + self.alpha[j]) * 0.5 * (f_i_limiter + limiter(j));
+                let alpha = 0.5 * (self.alpha[i] + self.alpha[j]) * 0.5 * (f_i_limiter + self.limiter[j]);
                 let pi = (-alpha * c_mean * mu + 2.0 * alpha * mu * mu) / rho_mean;
                 radial -= m_j * pi * f_mean;
                 heating += 0.5 * m_j * pi * w * f_mean;
