@@ -19,6 +19,9 @@ mod fuzz_readers;
 mod geometry_bodies;
 mod incompressible;
 mod layers;
+// Distributed runs through MPI (cargo feature `mpi`).
+#[cfg(feature = "mpi")]
+mod mpi;
 mod open_boundaries;
 mod reliability;
 mod safety;

@@ -2,10 +2,8 @@
 //! this test give the serial run's bits. The test launches itself under
 //! `mpirun`; each launched copy runs one rank (`rank_main`). And `mpirun -n P
 //! sph run` writes the files of the serial run, and restarts across rank counts.
-#![cfg(feature = "mpi")]
 
-mod common;
-
+use crate::common;
 use sph::comm::{Communicator, Mpi};
 use sph::scene::Scene;
 use sph::simulation::{Distributed, Simulation};
@@ -88,7 +86,7 @@ fn mpi_ranks_give_the_serial_bits() {
             .args(["300", "mpirun", "--allow-run-as-root", "--oversubscribe", "-n", &ranks.to_string()])
             .args(["-x", &format!("{CHILD}={}", output.display())])
             .arg(&exe)
-            .args(["--exact", "mpi_ranks_give_the_serial_bits", "--test-threads", "1", "--nocapture"])
+            .args(["--exact", "mpi::mpi_ranks_give_the_serial_bits", "--test-threads", "1", "--nocapture"])
             .status()
             .expect("mpirun runs");
         assert!(status.success(), "mpirun -n {ranks} failed: {status}");
