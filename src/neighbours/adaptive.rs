@@ -255,11 +255,9 @@ pub fn fill_symmetric_lists_of_rows<const D: usize>(
                 .par_iter()
                 .map_init(Vec::new, |row: &mut Vec<u32>, &i| {
                     row.clear();
-                    search.for_each_neighbour_reaching(i, radii[i], |j, _, r| {
-                        if r < radii[i].max(radii[j]) {
-                            row.push(j as u32);
-                        }
-                    });
+                    // Within the level, a reach capped at its radius keeps the
+                    // same pairs; one whose reach is wider joins from its own level.
+                    search.for_each_neighbour_reaching(i, radii[i], |j, _, _| row.push(j as u32));
                     row.to_vec()
                 })
                 .collect();

@@ -13,6 +13,8 @@ pub(crate) struct Brute<const D: usize> {
     visit: Vec<u32>,
     domain: Option<Domain<D>>,
     radius_squared: f64,
+    /// Each particle's reach (set by [`SearchMethod::set_reaches`]).
+    reaches: Vec<f64>,
 }
 
 impl<const D: usize> Brute<D> {
@@ -44,6 +46,22 @@ impl<const D: usize> SearchMethod<D> for Brute<D> {
         self.positions.extend_from_slice(positions);
         self.domain = Some(*domain);
         self.radius_squared = radius * radius;
+        self.reaches.clear();
+    }
+
+    fn set_reaches(&mut self, reaches: &[f64]) {
+        self.reaches.clear();
+        self.reaches.extend_from_slice(reaches);
+    }
+
+    fn for_each_neighbour_reaching<F: FnMut(usize, Vector<D>, f64)>(&self, i: usize, reach: f64, mut f: F) {
+        assert_eq!(self.reaches.len(), self.positions.len(), "set the reaches after the rebuild");
+        let reaches = &self.reaches;
+        self.scan(self.positions[i], Some(i), |j, r_ij, r| {
+            if r < reach.max(reaches[j]) {
+                f(j, r_ij, r)
+            }
+        });
     }
 
     fn for_each_neighbour<F: FnMut(usize, Vector<D>, f64)>(&self, i: usize, f: F) {

@@ -115,6 +115,8 @@ pub(crate) struct CellSearch<const D: usize, I> {
     /// Per slot: the largest reach of its cell's particles (set by
     /// [`SearchMethod::set_reaches`]; empty until then).
     cell_reach: Vec<f64>,
+    /// Per slot: its particle's reach (set with `cell_reach`).
+    slot_reach: Vec<f64>,
     keys: Vec<u32>,
     sorter: RadixSorter,
 }
@@ -140,6 +142,7 @@ impl<const D: usize, I: CellIndex<D>> CellSearch<D, I> {
             slot_key: Vec::new(),
             identity: true,
             cell_reach: Vec::new(),
+            slot_reach: Vec::new(),
             keys: Vec::new(),
             sorter: RadixSorter::default(),
         }
@@ -334,8 +337,10 @@ impl<const D: usize, I: CellIndex<D>> SearchMethod<D> for CellSearch<D, I> {
     fn set_reaches(&mut self, reaches: &[f64]) {
         assert_eq!(reaches.len(), self.order.len(), "one reach per particle");
         let (order, keys) = (&self.order, &self.slot_key);
+        self.slot_reach.clear();
+        self.slot_reach.extend(order.iter().map(|&i| reaches[i as usize]));
         self.cell_reach.clear();
-        self.cell_reach.extend(order.iter().map(|&i| reaches[i as usize]));
+        self.cell_reach.extend_from_slice(&self.slot_reach);
         // The maximum over each run of equal keys (a cell, or a bucket of cells), at each of its slots.
         let mut begin = 0;
         while begin < keys.len() {
@@ -360,7 +365,14 @@ impl<const D: usize, I: CellIndex<D>> SearchMethod<D> for CellSearch<D, I> {
             |a| a.begin < a.end && a.gap < reach.max(self.cell_reach[a.begin as usize]).min(self.radius).powi(2),
             &mut runs,
         );
-        self.scan_runs(x, &runs, s, self.radius_squared, |t, r_ij, r2| f(self.order[t] as usize, r_ij, r2.sqrt()));
+        // The candidate's own reach sits beside its position, in slot order.
+        let slot_reach = &self.slot_reach;
+        self.scan_runs(x, &runs, s, self.radius_squared, |t, r_ij, r2| {
+            let r = r2.sqrt();
+            if r < reach.max(slot_reach[t]) {
+                f(self.order[t] as usize, r_ij, r)
+            }
+        });
     }
 
     fn for_each_within<F: FnMut(usize, Vector<D>, f64)>(&self, x: Vector<D>, mut f: F) {

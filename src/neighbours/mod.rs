@@ -173,14 +173,12 @@ pub(crate) trait SearchMethod<const D: usize>: Send + Sync {
 
     /// Records each particle's reach (at most the radius), for
     /// [`for_each_neighbour_reaching`](Self::for_each_neighbour_reaching).
-    fn set_reaches(&mut self, _reaches: &[f64]) {}
+    fn set_reaches(&mut self, reaches: &[f64]);
 
-    /// [`for_each_neighbour`](Self::for_each_neighbour), where the caller
-    /// keeps only the neighbours `j` closer than the wider of `reach` and
-    /// `j`'s own: the cell methods skip the cells no such neighbour can be in.
-    fn for_each_neighbour_reaching<F: FnMut(usize, Vector<D>, f64)>(&self, i: usize, _reach: f64, f: F) {
-        self.for_each_neighbour(i, f)
-    }
+    /// [`for_each_neighbour`](Self::for_each_neighbour) of the neighbours `j`
+    /// closer than the wider of `reach` and `j`'s own alone: the cell methods
+    /// skip the cells no such neighbour can be in.
+    fn for_each_neighbour_reaching<F: FnMut(usize, Vector<D>, f64)>(&self, i: usize, reach: f64, f: F);
 
     /// Calls `f(j, x − x_j, |x − x_j|)` for every particle within the radius of
     /// the point `x` (wrapped into the box).
@@ -405,12 +403,12 @@ impl<const D: usize> NeighbourSearch<D> {
         on_structure!(&mut self.structure, s => s.set_reaches(reaches))
     }
 
-    /// Calls `f(j, r_ij, |r_ij|)` for at least every neighbour `j` of `i`
-    /// closer than `max(reach, R_j)`, with `R_j` from
+    /// Calls `f(j, r_ij, |r_ij|)` for every neighbour `j` of `i` closer than
+    /// `max(reach, R_j)` and no other, with `R_j` from
     /// [`set_reaches`](Self::set_reaches) (the pairs of symmetric lists), in
-    /// the order of [`for_each_neighbour`](Self::for_each_neighbour); it may
-    /// call it for others within the radius, which the caller drops. The cell
-    /// methods skip the cells beyond both reaches.
+    /// the order of [`for_each_neighbour`](Self::for_each_neighbour). The cell
+    /// methods skip the cells beyond both reaches, and read each candidate's
+    /// reach beside its position.
     #[inline]
     pub fn for_each_neighbour_reaching<F: FnMut(usize, Vector<D>, f64)>(&self, i: usize, reach: f64, f: F) {
         assert!(i < self.len, "particle {i} out of range: the search holds {} particles", self.len);
