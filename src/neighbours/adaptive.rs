@@ -257,7 +257,7 @@ pub fn fill_symmetric_lists_of_rows<const D: usize>(
                     row.clear();
                     // Within the level, a reach capped at its radius keeps the
                     // same pairs; one whose reach is wider joins from its own level.
-                    search.for_each_neighbour_reaching(i, radii[i], |j, _, _| row.push(j as u32));
+                    search.for_each_neighbour_reaching(i, radii[i], |j| row.push(j as u32));
                     row.to_vec()
                 })
                 .collect();

@@ -54,12 +54,12 @@ impl<const D: usize> SearchMethod<D> for Brute<D> {
         self.reaches.extend_from_slice(reaches);
     }
 
-    fn for_each_neighbour_reaching<F: FnMut(usize, Vector<D>, f64)>(&self, i: usize, reach: f64, mut f: F) {
+    fn for_each_neighbour_reaching<F: FnMut(usize)>(&self, i: usize, reach: f64, mut f: F) {
         assert_eq!(self.reaches.len(), self.positions.len(), "set the reaches after the rebuild");
         let reaches = &self.reaches;
-        self.scan(self.positions[i], Some(i), |j, r_ij, r| {
+        self.scan(self.positions[i], Some(i), |j, _, r| {
             if r < reach.max(reaches[j]) {
-                f(j, r_ij, r)
+                f(j)
             }
         });
     }

@@ -191,18 +191,21 @@ impl<const D: usize, I: CellIndex<D>> CellSearch<D, I> {
     /// Calls `f(slot, r_ij, r²)` for every slot within `reach` (at most the
     /// radius) of `x`, except `skip`.
     #[inline]
-    fn scan(&self, x: Vector<D>, reach: f64, skip: u32, f: impl FnMut(usize, Vector<D>, f64)) {
-        if self.domain.is_none() {
-            return;
-        }
+    fn scan(&self, x: Vector<D>, reach: f64, skip: u32, mut f: impl FnMut(usize, Vector<D>, f64)) {
+        let Some(domain) = &self.domain else { return };
         let mut runs = Runs::new();
         // A hair wide of `reach²`: the caller's test `|r| < reach` decides.
         let radius_squared = if reach < self.radius { (reach * (1.0 + 1e-12)).powi(2) } else { self.radius_squared };
         self.runs(x, |a| a.gap < radius_squared, &mut runs);
-        self.scan_runs(x, &runs, skip, radius_squared, f);
+        self.scan_runs(x, &runs, skip, radius_squared, None, |s, run| {
+            let r_ij = self.soa.separation(x, s, run, domain);
+            f(s, r_ij, r_ij.norm_squared())
+        });
     }
 
-    /// Calls `f(slot, r_ij, r²)` for every slot of `runs` with `r² < radius_squared`, except `skip`.
+    /// Calls `f(slot, run)` for every slot of `runs` with `r² < radius_squared`,
+    /// except `skip`, and with `reaching = (reach, reaches)` (a reach per slot)
+    /// only those with `|r| < max(reach, reaches[slot])`.
     #[inline]
     fn scan_runs(
         &self,
@@ -210,7 +213,8 @@ impl<const D: usize, I: CellIndex<D>> CellSearch<D, I> {
         runs: &Runs<D>,
         skip: u32,
         radius_squared: f64,
-        mut f: impl FnMut(usize, Vector<D>, f64),
+        reaching: Option<(f64, &[f64])>,
+        mut f: impl FnMut(usize, &Run<D>),
     ) {
         let Some(domain) = &self.domain else { return };
         const BLOCK: u32 = 64;
@@ -219,13 +223,23 @@ impl<const D: usize, I: CellIndex<D>> CellSearch<D, I> {
             let mut start = run.begin;
             while start < run.end {
                 let part = Run { begin: start, end: (start + BLOCK).min(run.end), ..*run };
-                // SAFETY: `accepted` holds BLOCK + SLACK ≥ part.len() + SLACK slots.
+                // SAFETY: `accepted` holds BLOCK + SLACK ≥ part.len() + SLACK slots,
+                // and the reaches (set in slot order) cover every slot.
                 let count = unsafe {
-                    filter_run(self.isa, x, &self.soa, &part, domain, radius_squared, skip, accepted.as_mut_ptr())
+                    filter_run(
+                        self.isa,
+                        x,
+                        &self.soa,
+                        &part,
+                        domain,
+                        radius_squared,
+                        skip,
+                        reaching,
+                        accepted.as_mut_ptr(),
+                    )
                 };
                 for &s in &accepted[..count] {
-                    let r_ij = self.soa.separation(x, s as usize, run, domain);
-                    f(s as usize, r_ij, r_ij.norm_squared());
+                    f(s as usize, run);
                 }
                 start = part.end;
             }
@@ -351,7 +365,7 @@ impl<const D: usize, I: CellIndex<D>> SearchMethod<D> for CellSearch<D, I> {
         }
     }
 
-    fn for_each_neighbour_reaching<F: FnMut(usize, Vector<D>, f64)>(&self, i: usize, reach: f64, mut f: F) {
+    fn for_each_neighbour_reaching<F: FnMut(usize)>(&self, i: usize, reach: f64, mut f: F) {
         assert_eq!(self.cell_reach.len(), self.order.len(), "set the reaches after the rebuild");
         let s = self.slot[i];
         if self.domain.is_none() {
@@ -365,14 +379,10 @@ impl<const D: usize, I: CellIndex<D>> SearchMethod<D> for CellSearch<D, I> {
             |a| a.begin < a.end && a.gap < reach.max(self.cell_reach[a.begin as usize]).min(self.radius).powi(2),
             &mut runs,
         );
-        // The candidate's own reach sits beside its position, in slot order.
-        let slot_reach = &self.slot_reach;
-        self.scan_runs(x, &runs, s, self.radius_squared, |t, r_ij, r2| {
-            let r = r2.sqrt();
-            if r < reach.max(slot_reach[t]) {
-                f(self.order[t] as usize, r_ij, r)
-            }
-        });
+        // The candidate's own reach sits beside its position, in slot order:
+        // the filter tests it with the distance.
+        let reaching = Some((reach, &self.slot_reach[..]));
+        self.scan_runs(x, &runs, s, self.radius_squared, reaching, |t, _| f(self.order[t] as usize));
     }
 
     fn for_each_within<F: FnMut(usize, Vector<D>, f64)>(&self, x: Vector<D>, mut f: F) {

@@ -157,6 +157,9 @@ struct Candidates<const D: usize> {
     len: usize,
     shift: Vector<D>,
     minimum_image: bool,
+    /// For a symmetric query: the query's reach and the candidates' own (one
+    /// per candidate); a candidate is accepted only closer than the wider.
+    reaching: Option<(f64, *const f64)>,
 }
 
 impl<const D: usize> Candidates<D> {
@@ -164,6 +167,17 @@ impl<const D: usize> Candidates<D> {
     unsafe fn position(&self, i: usize) -> Vector<D> {
         // SAFETY: the caller keeps i < len, and every pointer covers len elements.
         Vector::from_fn(|k| unsafe { *self.coords[k].add(i) })
+    }
+
+    /// Whether candidate `i` at squared distance `r2` is within the wider of
+    /// the two reaches (always, without reaches).
+    #[inline(always)]
+    unsafe fn reaches(&self, i: usize, r2: f64) -> bool {
+        match self.reaching {
+            // SAFETY: as above.
+            Some((reach, own)) => r2.sqrt() < reach.max(unsafe { *own.add(i) }),
+            None => true,
+        }
     }
 
     #[inline(always)]
@@ -221,16 +235,20 @@ unsafe fn scalar<const D: usize>(
             let r_ij = if c.minimum_image { domain.separation(x, xj) } else { (x - xj) - c.shift };
             let s = c.slot(i);
             *dst.add(count) = s;
-            count += ((r_ij.norm_squared() < radius_squared) & (s != skip)) as usize;
+            let r2 = r_ij.norm_squared();
+            count += ((r2 < radius_squared) & (s != skip) && c.reaches(i, r2)) as usize;
         }
     }
     count
 }
 
-/// Writes the accepted slots of `run`, except `skip`, to `dst` and returns how many.
+/// Writes the accepted slots of `run`, except `skip`, to `dst` and returns how
+/// many. With `reaching = (reach, reaches)` (a reach per slot), a slot `s` is
+/// accepted only if also `|r| < max(reach, reaches[s])`.
 ///
 /// # Safety
-/// `dst` must be valid for writes of `run.len() + SLACK` elements.
+/// `dst` must be valid for writes of `run.len() + SLACK` elements, and
+/// `reaches` must hold every slot of `run`.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 pub(crate) unsafe fn filter_run<const D: usize>(
@@ -241,9 +259,11 @@ pub(crate) unsafe fn filter_run<const D: usize>(
     domain: &Domain<D>,
     radius_squared: f64,
     skip: u32,
+    reaching: Option<(f64, &[f64])>,
     dst: *mut u32,
 ) -> usize {
     let begin = run.begin as usize;
+    debug_assert!(reaching.is_none_or(|(_, reaches)| reaches.len() >= run.end as usize));
     let c = Candidates {
         // SAFETY: begin ≤ end ≤ the number of slots.
         coords: std::array::from_fn(|k| unsafe { soa.coords[k].as_ptr().add(begin) }),
@@ -252,6 +272,8 @@ pub(crate) unsafe fn filter_run<const D: usize>(
         len: run.len(),
         shift: run.shift,
         minimum_image: run.minimum_image,
+        // SAFETY: the caller's reaches cover the run.
+        reaching: reaching.map(|(reach, reaches)| (reach, unsafe { reaches.as_ptr().add(begin) })),
     };
     // SAFETY: the candidates are within the arrays; the caller gives the room.
     unsafe { filter(isa, x, &c, domain, radius_squared, skip, dst) }
@@ -325,6 +347,7 @@ pub(crate) fn filter_cell<const D: usize>(
                             domain,
                             radius_squared,
                             t as u32,
+                            None,
                             indices.as_mut_ptr().add(len),
                         );
                         indices.set_len(len + count);
@@ -653,22 +676,24 @@ mod avx512 {
         dst: *mut u32,
     ) -> usize {
         // Most candidates need no shift: `(x − x_j) − 0` is `x − x_j` exactly, so skip it.
-        if c.shift == Vector::zeros() {
-            // SAFETY: forwarded from the caller.
-            unsafe { filter_shifted::<D, false>(x, c, radius_squared, skip, dst) }
-        } else {
-            // SAFETY: forwarded from the caller.
-            unsafe { filter_shifted::<D, true>(x, c, radius_squared, skip, dst) }
+        // SAFETY (all four): forwarded from the caller.
+        match (c.shift == Vector::zeros(), c.reaching.is_some()) {
+            (true, false) => unsafe { filter_shifted::<D, false, false>(x, c, radius_squared, skip, dst) },
+            (false, false) => unsafe { filter_shifted::<D, true, false>(x, c, radius_squared, skip, dst) },
+            (true, true) => unsafe { filter_shifted::<D, false, true>(x, c, radius_squared, skip, dst) },
+            (false, true) => unsafe { filter_shifted::<D, true, true>(x, c, radius_squared, skip, dst) },
         }
     }
 
-    /// [`filter`] with the shift subtraction compiled in or out.
+    /// [`filter`] with the shift subtraction and the reach test compiled in or
+    /// out. The square root is the correctly rounded one, as in scalar code, so
+    /// the reach test agrees with it bit for bit.
     ///
     /// # Safety
     /// As [`filter`].
     #[target_feature(enable = "avx512f,avx512vl,popcnt")]
     #[inline]
-    unsafe fn filter_shifted<const D: usize, const SHIFTED: bool>(
+    unsafe fn filter_shifted<const D: usize, const SHIFTED: bool, const REACHING: bool>(
         x: Vector<D>,
         c: &Candidates<D>,
         radius_squared: f64,
@@ -678,6 +703,8 @@ mod avx512 {
         let query: [__m512d; D] = std::array::from_fn(|k| _mm512_set1_pd(x[k]));
         let shift: [__m512d; D] = std::array::from_fn(|k| _mm512_set1_pd(c.shift[k]));
         let limit = _mm512_set1_pd(radius_squared);
+        let (reach, own) = c.reaching.unwrap_or((0.0, std::ptr::null()));
+        let reach = _mm512_set1_pd(reach);
         let lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
         let skip = _mm256_set1_epi32(skip as i32);
         let mut written = 0;
@@ -699,7 +726,13 @@ mod avx512 {
                 Some(p) => unsafe { _mm256_maskz_loadu_epi32(valid, p.add(i) as *const i32) },
                 None => _mm256_add_epi32(_mm256_set1_epi32((c.first as usize + i) as i32), lanes),
             };
-            let accept = _mm512_mask_cmp_pd_mask(valid, r2, limit, _CMP_LT_OQ) & _mm256_cmpneq_epi32_mask(slots, skip);
+            let mut accept =
+                _mm512_mask_cmp_pd_mask(valid, r2, limit, _CMP_LT_OQ) & _mm256_cmpneq_epi32_mask(slots, skip);
+            if REACHING {
+                // SAFETY: the reaches cover the candidates; lanes beyond are masked off.
+                let wider = _mm512_max_pd(reach, unsafe { _mm512_maskz_loadu_pd(valid, own.add(i)) });
+                accept &= _mm512_cmp_pd_mask(_mm512_sqrt_pd(r2), wider, _CMP_LT_OQ);
+            }
             let packed = _mm256_maskz_compress_epi32(accept, slots);
             // SAFETY: written ≤ i, so written + 8 ≤ len + SLACK.
             unsafe { _mm256_storeu_si256(dst.add(written) as *mut __m256i, packed) };

@@ -175,10 +175,12 @@ pub(crate) trait SearchMethod<const D: usize>: Send + Sync {
     /// [`for_each_neighbour_reaching`](Self::for_each_neighbour_reaching).
     fn set_reaches(&mut self, reaches: &[f64]);
 
-    /// [`for_each_neighbour`](Self::for_each_neighbour) of the neighbours `j`
-    /// closer than the wider of `reach` and `j`'s own alone: the cell methods
-    /// skip the cells no such neighbour can be in.
-    fn for_each_neighbour_reaching<F: FnMut(usize, Vector<D>, f64)>(&self, i: usize, reach: f64, f: F);
+    /// Calls `f(j)` for every neighbour `j ≠ i` of particle `i` closer than
+    /// the wider of `reach` and `j`'s own, in the order of
+    /// [`for_each_neighbour`](Self::for_each_neighbour): the cell methods
+    /// skip the cells no such neighbour can be in, and test the reaches with
+    /// the distance in their vector filter.
+    fn for_each_neighbour_reaching<F: FnMut(usize)>(&self, i: usize, reach: f64, f: F);
 
     /// Calls `f(j, x − x_j, |x − x_j|)` for every particle within the radius of
     /// the point `x` (wrapped into the box).
@@ -403,14 +405,14 @@ impl<const D: usize> NeighbourSearch<D> {
         on_structure!(&mut self.structure, s => s.set_reaches(reaches))
     }
 
-    /// Calls `f(j, r_ij, |r_ij|)` for every neighbour `j` of `i` closer than
+    /// Calls `f(j)` for every neighbour `j` of `i` closer than
     /// `max(reach, R_j)` and no other, with `R_j` from
     /// [`set_reaches`](Self::set_reaches) (the pairs of symmetric lists), in
     /// the order of [`for_each_neighbour`](Self::for_each_neighbour). The cell
-    /// methods skip the cells beyond both reaches, and read each candidate's
-    /// reach beside its position.
+    /// methods skip the cells beyond both reaches, and test each candidate's
+    /// reach, stored beside its position, in the distance filter.
     #[inline]
-    pub fn for_each_neighbour_reaching<F: FnMut(usize, Vector<D>, f64)>(&self, i: usize, reach: f64, f: F) {
+    pub fn for_each_neighbour_reaching<F: FnMut(usize)>(&self, i: usize, reach: f64, f: F) {
         assert!(i < self.len, "particle {i} out of range: the search holds {} particles", self.len);
         on_structure!(&self.structure, s => s.for_each_neighbour_reaching(i, reach, f))
     }

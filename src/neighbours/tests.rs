@@ -99,12 +99,12 @@ fn assert_all_methods_agree<const D: usize>(domain: Domain<D>, radius: f64, posi
             let mut full = Vec::new();
             search.for_each_neighbour(i, |j, _, r| {
                 if holds(j, r) {
-                    full.push((j, r.to_bits()))
+                    full.push(j)
                 }
             });
             // Exactly those, in the same order: the search drops the others itself.
             let mut reaching = Vec::new();
-            search.for_each_neighbour_reaching(i, reaches[i], |j, _, r| reaching.push((j, r.to_bits())));
+            search.for_each_neighbour_reaching(i, reaches[i], |j| reaching.push(j));
             assert_eq!(reaching, full, "{method}: neighbours of {i} reaching it or reached");
         }
     }
