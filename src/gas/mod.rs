@@ -271,6 +271,8 @@ pub struct GasSimulation<K: Kernel, const D: usize> {
     pub updates: u64,
     /// The substeps since this simulation began (or was restored).
     pub substeps: u64,
+    /// Wall-clock seconds in each part of the steps so far (this rank's).
+    pub timings: GasTimings,
     /// The softened gravity of the kernel (with self-gravity).
     softening: Option<std::sync::Arc<crate::gravity::Softening>>,
     rates: Rates<D>,
@@ -287,6 +289,44 @@ pub struct GasSimulation<K: Kernel, const D: usize> {
     pub time: f64,
     /// Steps taken.
     pub steps: u64,
+}
+
+/// Wall-clock seconds spent in each part of the gas's steps so far.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct GasTimings {
+    /// The smoothing lengths: their candidates' search, the Newton–Raphson
+    /// densities and the velocity gradients over the same candidates.
+    pub smoothing: f64,
+    /// The symmetric neighbour lists of the force loop.
+    pub lists: f64,
+    /// Pressures, sound speeds and the pair forces, energy and switch rates.
+    pub forces: f64,
+    /// Self-gravity: the tree, its walk and the softening terms.
+    pub gravity: f64,
+    /// The rest of a step: time bins, kicks, drifts, predictions, checks and
+    /// the ranks' exchanges of ghosts.
+    pub integrate: f64,
+}
+
+impl GasTimings {
+    /// The parts, named, for a printed split (self-gravity only where the
+    /// scene has it).
+    pub fn parts(&self, self_gravity: bool) -> Vec<(&'static str, f64)> {
+        let mut parts = vec![
+            ("smoothing lengths and densities", self.smoothing),
+            ("force lists", self.lists),
+            ("forces", self.forces),
+        ];
+        if self_gravity {
+            parts.push(("self-gravity", self.gravity));
+        }
+        parts.push(("integration", self.integrate));
+        parts
+    }
+
+    fn computed(&self) -> f64 {
+        self.smoothing + self.lists + self.forces + self.gravity
+    }
 }
 
 /// What one span of individual time steps did, over every rank.
@@ -414,6 +454,7 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
             last_span: SpanReport::default(),
             updates: 0,
             substeps: 0,
+            timings: GasTimings::default(),
             softening: settings.gravity.map(|_| std::sync::Arc::new(crate::gravity::Softening::new(kernel))),
             rates: Rates::zeros(n),
             predicted: Predicted::default(),
@@ -555,6 +596,15 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
     /// [`step`](Self::step) of this rank's particles, with the others'
     /// through `ranks` (collective).
     fn step_with(&mut self, end_time: f64, ranks: &mut dyn GasRanks<K, D>) -> Result<f64, GasError> {
+        let (start, computed) = (std::time::Instant::now(), self.timings.computed());
+        let result = self.span_with(end_time, ranks);
+        // The step's time outside the timed computations.
+        self.timings.integrate += start.elapsed().as_secs_f64() - (self.timings.computed() - computed);
+        result
+    }
+
+    /// One span of individual steps (see [`step_with`](Self::step_with)).
+    fn span_with(&mut self, end_time: f64, ranks: &mut dyn GasRanks<K, D>) -> Result<f64, GasError> {
         let span = self.next_span(end_time, ranks);
         if !(span > 0.0 && span.is_finite()) {
             return Err(GasError::Unphysical { time: self.time, what: format!("the time step is {span}") });
@@ -844,6 +894,8 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
         let rows: Vec<usize> =
             (0..owned).filter(|&i| self.particles.fixed[i] || self.step_start[i] + self.step_ticks[i] == now).collect();
         let every = rows.len() == owned;
+        let mut clock = std::time::Instant::now();
+        let mut lap = || std::mem::replace(&mut clock, std::time::Instant::now()).elapsed().as_secs_f64();
         let (found, gradients) = loop {
             let solved = {
                 let p = &self.particles;
@@ -889,6 +941,7 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
             self.density[i] = found.density[i];
             self.omega[i] = found.omega[i];
         }
+        self.timings.smoothing += lap();
         // The ghosts' smoothing lengths, densities and factors, from their owners.
         ranks.share(self);
         let g = s.gamma;
@@ -935,6 +988,7 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
         // Every rank searches the same radius over finite positions: all
         // succeed or all fail alike.
         listed.map_err(GasError::Search)?;
+        self.timings.lists += lap();
         let kernels: Vec<ScaledKernel<K, D>> =
             radii.iter().map(|&radius| ScaledKernel::new(self.kernel, radius)).collect();
         let mut pass = Pass {
@@ -950,6 +1004,7 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
             h: &p.smoothing_length,
             rho: &self.density,
             omega: &self.omega,
+            inverse_omega: &[],
             pressure: &self.pressure,
             sound: &self.sound_speed,
             acceleration: &self.rates.acceleration,
@@ -976,6 +1031,9 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
         let limiters = pair_terms::limiters(s.balsara, &divergence, &curl, &self.sound_speed, &p.smoothing_length);
         pass.pressure_term = &pressure_terms;
         pass.limiter = &limiters;
+        let inverse_omega: Vec<f64> =
+            if s.conductivity > 0.0 { self.omega.iter().map(|omega| 1.0 / omega).collect() } else { Vec::new() };
+        pass.inverse_omega = &inverse_omega;
         // The adaptive-softening term of every particle, ghosts' from their owners.
         let mut zeta = std::mem::take(&mut self.softening_term);
         if let (Some(_), Some(softening)) = (s.gravity, &self.softening) {
@@ -1000,6 +1058,7 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
             all.alpha[i] = r.alpha;
             all.signal[i] = r.signal;
         }
+        self.timings.forces += lap();
         if let (Some(gravity), Some(softening)) = (s.gravity, &self.softening) {
             let mut due = vec![false; owned];
             for &i in &rows {
@@ -1022,6 +1081,7 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
                 }
                 self.potential[i] = phi;
             }
+            self.timings.gravity += lap();
         }
         self.divergence = divergence;
         self.curl = curl;

@@ -35,6 +35,8 @@ pub(super) struct Pass<'a, K: Kernel, const D: usize> {
     pub(super) h: &'a [f64],
     pub(super) rho: &'a [f64],
     pub(super) omega: &'a [f64],
+    /// `1/Ω` of every particle.
+    pub(super) inverse_omega: &'a [f64],
     pub(super) pressure: &'a [f64],
     pub(super) sound: &'a [f64],
     /// Every particle's last acceleration (for Cullen & Dehnen's `∇·a`).
@@ -137,7 +139,7 @@ impl<K: Kernel, const D: usize> Pass<'_, K, D> {
             if r == 0.0 {
                 continue;
             }
-            let unit = r_ij / r;
+            let unit = r_ij * (1.0 / r);
             // dW/dr is zero beyond each kernel's support.
             let (f_i, f_j) = (self.w[i].dw_dr(r), self.w[j].dw_dr(r));
             let v_ij = v_i - self.v[j];
@@ -156,14 +158,15 @@ impl<K: Kernel, const D: usize> Pass<'_, K, D> {
             let mut radial = -m_j * (own * f_i + other * f_j);
             du += own * m_j * w * f_i;
             let f_mean = 0.5 * (f_i + f_j);
-            let rho_mean = 0.5 * (rho_i + self.rho[j]);
+            // 1/ρ̄_ij, for the viscosity and the conductivity.
+            let inverse_rho_mean = 2.0 / (rho_i + self.rho[j]);
             let c_mean = 0.5 * (self.sound[i] + self.sound[j]);
             signal = signal.max(self.sound[i].max(self.sound[j]) - 2.0 * w.min(0.0));
             if w < 0.0 {
                 let h_mean = 0.5 * (h_i + self.h[j]);
                 let mu = h_mean * v_ij.dot(r_ij) / (r * r + 0.01 * h_mean * h_mean);
                 let alpha = 0.5 * (self.alpha[i] + self.alpha[j]) * 0.5 * (f_i_limiter + self.limiter[j]);
-                let pi = (-alpha * c_mean * mu + 2.0 * alpha * mu * mu) / rho_mean;
+                let pi = (-alpha * c_mean * mu + 2.0 * alpha * mu * mu) * inverse_rho_mean;
                 radial -= m_j * pi * f_mean;
                 heating += 0.5 * m_j * pi * w * f_mean;
             }
@@ -172,15 +175,16 @@ impl<K: Kernel, const D: usize> Pass<'_, K, D> {
                 radial -= 0.5 * self.constant * m_j * (self.zeta[i] * f_i + self.zeta[j] * f_j);
             }
             if s.conductivity > 0.0 {
-                let f_bar = 0.5 * (f_i / self.omega[i] + f_j / self.omega[j]);
+                let f_bar = 0.5 * (f_i * self.inverse_omega[i] + f_j * self.inverse_omega[j]);
                 // Under self-gravity the pressure gradient holds the gas up:
                 // a pressure-driven signal would drain the heat of a star.
                 let vsig = if self.constant > 0.0 {
                     price2008::flow_signal_speed(w)
                 } else {
-                    price2008::signal_speed(self.pressure[i], self.pressure[j], rho_mean)
+                    price2008::signal_speed(self.pressure[i], self.pressure[j], inverse_rho_mean)
                 };
-                heating += m_j * price2008::energy_rate(s.conductivity, vsig, self.u[i], self.u[j], f_bar, rho_mean);
+                heating +=
+                    m_j * price2008::energy_rate(s.conductivity, vsig, self.u[i], self.u[j], f_bar, inverse_rho_mean);
             }
             a += unit * radial;
         }

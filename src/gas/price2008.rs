@@ -18,10 +18,10 @@
 //! `F̄_ij = ½ (F_ij(h_i)/Ω_i + F_ij(h_j)/Ω_j)` and `∇W = r̂ F`; it is
 //! antisymmetric in the pair, so it conserves the total energy.
 
-/// `v_sig^u` of a pair.
+/// `v_sig^u` of a pair, given `1/ρ̄_ij` (the pair loop computes it once).
 #[inline]
-pub fn signal_speed(pressure_i: f64, pressure_j: f64, mean_density: f64) -> f64 {
-    ((pressure_i - pressure_j).abs() / mean_density).sqrt()
+pub fn signal_speed(pressure_i: f64, pressure_j: f64, inverse_mean_density: f64) -> f64 {
+    ((pressure_i - pressure_j).abs() * inverse_mean_density).sqrt()
 }
 
 /// `v_sig^u` of a pair under self-gravity, from `v_ij·r̂_ij`.
@@ -30,10 +30,10 @@ pub fn flow_signal_speed(approach: f64) -> f64 {
     approach.abs()
 }
 
-/// The pair's `du_i/dt` contribution per unit of `m_j`.
+/// The pair's `du_i/dt` contribution per unit of `m_j`, given `1/ρ̄_ij`.
 #[inline]
-pub fn energy_rate(alpha_u: f64, signal: f64, u_i: f64, u_j: f64, mean_f: f64, mean_density: f64) -> f64 {
-    alpha_u * signal * (u_i - u_j) * mean_f / mean_density
+pub fn energy_rate(alpha_u: f64, signal: f64, u_i: f64, u_j: f64, mean_f: f64, inverse_mean_density: f64) -> f64 {
+    alpha_u * signal * (u_i - u_j) * mean_f * inverse_mean_density
 }
 
 #[cfg(test)]
@@ -49,7 +49,11 @@ mod tests {
         // In pressure balance, nothing.
         assert_eq!(energy_rate(1.0, signal_speed(1.0, 1.0, 1.0), 5.0, 1.0, f, 1.0), 0.0);
         // Antisymmetric: what one gains, the other loses (equal masses).
-        let s = signal_speed(3.0, 1.0, 2.0);
-        assert_eq!(energy_rate(1.0, s, 4.0, 1.0, f, 2.0), -energy_rate(1.0, s, 1.0, 4.0, f, 2.0));
+        let s = signal_speed(3.0, 1.0, 0.5);
+        assert_eq!(energy_rate(1.0, s, 4.0, 1.0, f, 0.5), -energy_rate(1.0, s, 1.0, 4.0, f, 0.5));
+        // Against the formula: α_u √(|ΔP|/ρ̄) Δu F̄/ρ̄.
+        let expect = 0.7 * (2.0f64 / 2.0).sqrt() * 3.0 * f / 2.0;
+        let got = energy_rate(0.7, signal_speed(3.0, 1.0, 0.5), 4.0, 1.0, f, 0.5);
+        assert!((got - expect).abs() < 1e-15 * expect.abs(), "{got} against {expect}");
     }
 }

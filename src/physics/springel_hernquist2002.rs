@@ -22,7 +22,7 @@
 //! forces exact derivatives of the Lagrangian with variable `h`.
 
 use crate::domain::Domain;
-use crate::kernels::{Kernel, ScaledKernel};
+use crate::kernels::Kernel;
 use crate::math::Vector;
 use crate::neighbours::{SearchError, for_each_level};
 use rayon::prelude::*;
@@ -93,10 +93,15 @@ impl fmt::Display for SmoothingLengthError {
 
 impl std::error::Error for SmoothingLengthError {}
 
-/// The search reaches this far beyond the largest current `2h`.
-const REACH: f64 = 1.2;
+/// The search reaches this far beyond each particle's current `2h` (its
+/// guess, drifted by its `∇·v`, is close: a wider reach only adds candidates).
+const REACH: f64 = 1.02;
 
-/// Rounds of searching, at most (each widens the search by [`REACH`] or more).
+/// Where the root lies beyond the reach, the next round's guess is the reach
+/// times this.
+const WIDEN: f64 = 1.2;
+
+/// Rounds of searching, at most (each widens the search by [`WIDEN`] or more).
 const MAX_ROUNDS: u32 = 40;
 
 /// Finds `h_i`, `ρ_i` and `Ω_i` for every particle, starting from the guesses
@@ -336,19 +341,22 @@ fn density_and_derivative<K: Kernel, const D: usize>(
     h: f64,
     candidates: &[(f64, f64)],
 ) -> (f64, f64) {
-    let w = ScaledKernel::<K, D>::new(kernel, SUPPORT_PER_H * h);
     let d = D as f64;
-    // ∂W/∂h = −(D W + r dW/dr)/h for W(r, H = 2h).
-    let mut rho = m_i * w.w(0.0);
-    let mut drho = -m_i * d * w.w(0.0) / h;
+    // W(r, H = 2h) = C H^−D f(q) with q = r/H, and ∂W/∂h = −(D W + r dW/dr)/h
+    // = −C H^−D (D f + q f′)/h: both sums are over the shape alone, scaled once.
+    let inverse = 1.0 / (SUPPORT_PER_H * h);
+    let scale = kernel.normalisation(D) * inverse.powi(D as i32);
+    let own = kernel.shape(D, 0.0);
+    let (mut sum, mut slope) = (m_i * own, m_i * d * own);
     for &(r, m) in candidates {
-        if r < SUPPORT_PER_H * h {
-            let value = w.w(r);
-            rho += m * value;
-            drho -= m * (d * value + r * w.dw_dr(r)) / h;
+        let q = r * inverse;
+        if q < 1.0 {
+            let f = kernel.shape(D, q);
+            sum += m * f;
+            slope += m * (d * f + q * kernel.shape_derivative(D, q));
         }
     }
-    (rho, drho)
+    (scale * sum, -scale * slope / h)
 }
 
 fn solve_one<K: Kernel, const D: usize>(
@@ -383,7 +391,7 @@ fn solve_one<K: Kernel, const D: usize>(
         if h == reach {
             edge_checked = true;
             if value < 0.0 {
-                return Outcome { h: reach * REACH, result: None, iterations };
+                return Outcome { h: reach * WIDEN, result: None, iterations };
             }
         }
         let newton = h - value / slope;
@@ -391,7 +399,7 @@ fn solve_one<K: Kernel, const D: usize>(
             edge_checked = true;
             let (value_at_reach, ..) = f(reach);
             if value_at_reach < 0.0 {
-                return Outcome { h: reach * REACH, result: None, iterations };
+                return Outcome { h: reach * WIDEN, result: None, iterations };
             }
         }
         let next = if slope > 0.0 && newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
@@ -408,6 +416,7 @@ fn solve_one<K: Kernel, const D: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::kernels::ScaledKernel;
     use crate::kernels::bspline::Cubic;
     use crate::setup::BoxSetup;
 

@@ -132,23 +132,22 @@ impl RunFigures {
 
 /// The parts of the step time, in percent, with their names.
 pub fn time_split(t: &Timings, incompressible: bool) -> String {
-    let total = (t.search + t.density + t.forces + t.integrate + t.divergence_solve + t.pressure_solve).max(1e-12);
-    let part = |name: &str, v: f64| format!("{name} {:.0}%", 100.0 * v / total);
     let parts = if incompressible {
         vec![
-            part("search", t.search),
-            part("densities, αᵢ and non-pressure forces", t.density),
-            part("divergence solve", t.divergence_solve),
-            part("density solve", t.pressure_solve),
-            part("integration", t.integrate),
+            ("search", t.search),
+            ("densities, αᵢ and non-pressure forces", t.density),
+            ("divergence solve", t.divergence_solve),
+            ("density solve", t.pressure_solve),
+            ("integration", t.integrate),
         ]
     } else {
-        vec![
-            part("search", t.search),
-            part("density", t.density),
-            part("forces", t.forces),
-            part("integration", t.integrate),
-        ]
+        vec![("search", t.search), ("density", t.density), ("forces", t.forces), ("integration", t.integrate)]
     };
-    parts.join(", ")
+    percentages(&parts)
+}
+
+/// Named parts of a time as percentages of their sum: `"name 12%, …"`.
+pub fn percentages(parts: &[(&str, f64)]) -> String {
+    let total = parts.iter().map(|p| p.1).sum::<f64>().max(1e-12);
+    parts.iter().map(|(name, v)| format!("{name} {:.0}%", 100.0 * v / total)).collect::<Vec<_>>().join(", ")
 }

@@ -123,6 +123,18 @@ fn every_gas_scene_runs_small() {
         // global step holds it to round-off: `gas::tests`).
         assert!(summary["momentum_change"].as_f64().unwrap() < 1e-4, "{name}: {summary}");
         assert!(summary["particle_updates"].as_u64().unwrap() > 0, "{name}: {summary}");
+        // The time split: every part timed, none negative, together within the run's wall time.
+        let parts = summary["time_s"].as_object().unwrap_or_else(|| panic!("{name}: no time_s in {summary}"));
+        let names: Vec<&str> = parts.keys().map(String::as_str).collect();
+        for part in ["smoothing lengths and densities", "force lists", "forces", "integration"] {
+            assert!(names.contains(&part), "{name}: {part} missing from {names:?}");
+        }
+        let seconds: Vec<f64> = parts.values().map(|v| v.as_f64().unwrap()).collect();
+        assert!(seconds.iter().all(|&s| s >= 0.0), "{name}: {parts:?}");
+        let (total, wall) = (seconds.iter().sum::<f64>(), summary["wall_s"].as_f64().unwrap());
+        assert!(total > 0.0 && total <= wall, "{name}: the parts sum to {total} s of a {wall} s run");
+        let printed = std::fs::read_to_string(out.join("summary.txt")).unwrap();
+        assert!(printed.contains("\ntime: smoothing lengths and densities "), "{name}: {printed}");
         assert!(out.join("frames/frame_00000.png").is_file(), "{name}: no PNG frame");
     }
 }
@@ -134,6 +146,11 @@ fn the_gas_step_benchmark_reports_its_figure() {
     let figures: serde_json::Value = serde_json::from_str(text(&result.stdout).trim()).unwrap();
     assert_eq!(figures["dim"], 3);
     assert!(figures["us_per_particle_step"].as_f64().unwrap() > 0.0, "{figures}");
+    // The split of the steps' time, part by part.
+    let forces = figures["time_s"]["forces"].as_f64().unwrap_or(-1.0);
+    assert!(forces > 0.0, "{figures}");
+    let plain = sph(&["bench", "step", "--scene", "sedov-3d", "--spacing", "0.1", "--steps", "2"]);
+    assert!(text(&plain.stdout).contains("\ntime: smoothing lengths and densities "), "{}", text(&plain.stdout));
 }
 
 /// A gas scene with a bad value is refused before anything is written, with

@@ -12,7 +12,7 @@ use crate::io::run_folder::Status;
 use crate::kernels::Kernel;
 use crate::math::Vector;
 use crate::plot::{LineChart, Series, SeriesStyle};
-use crate::run::figures::SharedFigures;
+use crate::run::figures::{SharedFigures, percentages};
 use crate::scene::gas::{GasScene, InitialGas};
 use anyhow::Context;
 use std::path::Path;
@@ -113,9 +113,11 @@ pub(super) fn finish<K: Kernel, const D: usize>(
     let on_ranks = if ranks > 1 { format!(" on {ranks} ranks") } else { String::new() };
     let mut summary = format!(
         "finished {label}: t = {:.6} in {steps} steps ({} substeps, {updates} particle updates), {wall_s:.1} s wall time{on_ranks} ({setup_s:.1} s set-up), {us:.3} µs per particle update\n\
+         time: {}\n\
          energy: kinetic {kinetic:.6e}, thermal {thermal:.6e}{}, total changed by {energy_change:+.2e} (relative); momentum changed by {momentum_change:.2e}; frames in {}\n",
         sim.time,
         sim.substeps,
+        percentages(&sim.timings.parts(sim.settings().gravity.is_some())),
         if sim.settings().gravity.is_some() { format!(", potential {potential:.6e}") } else { String::new() },
         dir.join("frames").display(),
     );
@@ -126,6 +128,9 @@ pub(super) fn finish<K: Kernel, const D: usize>(
     figures["momentum_change"] = serde_json::json!(momentum_change);
     figures["substeps"] = serde_json::json!(sim.substeps);
     figures["particle_updates"] = serde_json::json!(updates);
+    // Wall seconds per part of the steps (this rank's), as the summary's split.
+    let parts = sim.timings.parts(sim.settings().gravity.is_some());
+    figures["time_s"] = parts.iter().map(|&(name, s)| (name.to_string(), serde_json::json!(s))).collect();
     check(sim, &mut output, &mut summary, &mut figures)?;
     print!("{summary}");
     output.folder.write("summary.txt", &summary)?;
