@@ -297,9 +297,10 @@ pub struct GasTimings {
     /// The smoothing lengths: their candidates' search, the Newton–Raphson
     /// densities and the velocity gradients over the same candidates.
     pub smoothing: f64,
-    /// The symmetric neighbour lists of the force loop.
+    /// The ghosts' solved values from their owners, pressures and sound
+    /// speeds, and the symmetric neighbour lists of the force loop.
     pub lists: f64,
-    /// Pressures, sound speeds and the pair forces, energy and switch rates.
+    /// The per-particle factors and the pair forces, energy and switch rates.
     pub forces: f64,
     /// Self-gravity: the tree, its walk and the softening terms.
     pub gravity: f64,

@@ -4,7 +4,7 @@
 //! text or as one JSON object. Generic over `out`, so that the solvers are
 //! compiled where a program calls them, not in the library itself.
 
-use super::figures::{RunFigures, percentages, time_split};
+use super::figures::{RunFigures, percentages, seconds_by_part, time_split};
 use crate::engine::progress;
 use crate::gas::GasSimulation;
 use crate::kernels::{Kernel, KernelVisitor};
@@ -208,8 +208,7 @@ fn gas_step_in<K: Kernel, const D: usize>(
             "scene": name, "dim": D, "particles": sim.particles.len(), "moving_particles": moving,
             "threads": threads, "steps": args.steps, "step_ms": step_ms, "us_per_particle_step": per_particle,
             "setup_s": setup_s,
-            "time_s": sim.timings.parts(sim.settings().gravity.is_some()).into_iter()
-                .map(|(part, s)| (part.to_string(), serde_json::json!(s))).collect::<serde_json::Value>(),
+            "time_s": seconds_by_part(&sim.timings.parts(sim.settings().gravity.is_some())),
         });
         writeln!(out, "{json}")?;
     } else {

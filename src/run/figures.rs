@@ -146,6 +146,11 @@ pub fn time_split(t: &Timings, incompressible: bool) -> String {
     percentages(&parts)
 }
 
+/// Named parts of a time as a JSON object of seconds: `{"name": s, …}`.
+pub fn seconds_by_part(parts: &[(&str, f64)]) -> serde_json::Value {
+    parts.iter().map(|&(name, s)| (name.to_string(), serde_json::json!(s))).collect()
+}
+
 /// Named parts of a time as percentages of their sum: `"name 12%, …"`.
 pub fn percentages(parts: &[(&str, f64)]) -> String {
     let total = parts.iter().map(|p| p.1).sum::<f64>().max(1e-12);

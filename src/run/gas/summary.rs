@@ -12,7 +12,7 @@ use crate::io::run_folder::Status;
 use crate::kernels::Kernel;
 use crate::math::Vector;
 use crate::plot::{LineChart, Series, SeriesStyle};
-use crate::run::figures::{SharedFigures, percentages};
+use crate::run::figures::{SharedFigures, percentages, seconds_by_part};
 use crate::scene::gas::{GasScene, InitialGas};
 use anyhow::Context;
 use std::path::Path;
@@ -129,8 +129,7 @@ pub(super) fn finish<K: Kernel, const D: usize>(
     figures["substeps"] = serde_json::json!(sim.substeps);
     figures["particle_updates"] = serde_json::json!(updates);
     // Wall seconds per part of the steps (this rank's), as the summary's split.
-    let parts = sim.timings.parts(sim.settings().gravity.is_some());
-    figures["time_s"] = parts.iter().map(|&(name, s)| (name.to_string(), serde_json::json!(s))).collect();
+    figures["time_s"] = seconds_by_part(&sim.timings.parts(sim.settings().gravity.is_some()));
     check(sim, &mut output, &mut summary, &mut figures)?;
     print!("{summary}");
     output.folder.write("summary.txt", &summary)?;
