@@ -32,6 +32,7 @@ impl GasSettings {
             balsara: g.balsara,
             conductivity: g.conductivity,
             entropy: g.entropy,
+            formulation: g.formulation,
             time_bins: g.time_bins,
             limiter: g.limiter,
             gravity: scene

@@ -175,6 +175,11 @@ macro_rules! gas_fields {
         if g.settings.entropy {
             fields.push(entry("entropy", Roles::STATE, $field::Scalar($($r)* g.entropy)));
         }
+        if g.settings.formulation == super::GasFormulation::PressureEnergy {
+            // Inactive neighbours' smoothed energies are read on a substep.
+            fields.push(entry("smoothed_energy", Roles::STATE, $field::Scalar($($r)* g.smoothed_energy)));
+            fields.push(entry("energy_correction", Roles::STATE, $field::Scalar($($r)* g.energy_correction)));
+        }
         fields
     }};
 }

@@ -47,6 +47,7 @@ pub mod build;
 pub mod cullen_dehnen2010;
 mod distributed;
 pub mod gingold_monaghan1977;
+pub mod hopkins2013;
 pub mod morris_monaghan1997;
 mod pair_terms;
 pub mod price2008;
@@ -64,6 +65,7 @@ use crate::math::Vector;
 use crate::neighbours::{
     NeighbourLists, Reach, SearchError, Whole, fill_adaptive_lists_in_levels, fill_symmetric_lists_of_rows,
 };
+pub use crate::physics::pressure::GasFormulation;
 use crate::physics::springel_hernquist2002::{
     self as grad_h, Among, SUPPORT_PER_H, SmoothingLengthError, SmoothingLengthSettings, Unsolved,
 };
@@ -100,6 +102,9 @@ pub struct GasSettings {
     /// `A` is constant, exactly, wherever the flow is adiabatic; the total
     /// energy is then conserved to the accuracy of the density estimate only.
     pub entropy: bool,
+    /// The pressure force's discretisation: the standard density–energy
+    /// SPH or pressure–energy SPH ([`hopkins2013`]).
+    pub formulation: GasFormulation,
     /// Self-gravity (3D), or none.
     pub gravity: Option<SelfGravity>,
     /// The number of power-of-two time bins of individual time steps (1: one
@@ -134,6 +139,7 @@ impl Default for GasSettings {
             balsara: false,
             conductivity: 1.0,
             entropy: false,
+            formulation: GasFormulation::DensityEnergy,
             gravity: None,
             time_bins: DEFAULT_TIME_BINS,
             limiter: DEFAULT_LIMITER,
@@ -242,7 +248,8 @@ pub struct GasSimulation<K: Kernel, const D: usize> {
     pub density: Vec<f64>,
     /// `Ω_i`, the grad-h correction.
     pub omega: Vec<f64>,
-    /// `P_i = (γ − 1) ρ_i u_i`.
+    /// `P_i = (γ − 1) ρ_i u_i`; in the pressure–energy scheme the smoothed
+    /// pressure `P̄_i = (γ − 1) ρ_i ū_i`.
     pub pressure: Vec<f64>,
     /// `c_i = √(γ P_i/ρ_i)`.
     pub sound_speed: Vec<f64>,
@@ -255,6 +262,11 @@ pub struct GasSimulation<K: Kernel, const D: usize> {
     /// The entropy functions `A_i = P_i/ρ_i^γ` the entropy variant evolves
     /// (empty otherwise).
     pub entropy: Vec<f64>,
+    /// The pressure–energy scheme's smoothed energies `ū_i = P̄_i/((γ − 1) ρ_i)`
+    /// and grad-h terms `ǔ_i` ([`hopkins2013`]; empty in the standard scheme).
+    pub smoothed_energy: Vec<f64>,
+    /// See [`smoothed_energy`](Self::smoothed_energy).
+    pub energy_correction: Vec<f64>,
     /// The gravitational potentials `Φ_i` per unit mass, with `G` and the
     /// particle's own kernel (zero without self-gravity).
     pub potential: Vec<f64>,
@@ -435,6 +447,7 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
             ViscositySwitch::CullenDehnen2010 => vec![settings.alpha_min; n],
             _ => vec![settings.alpha_max; n],
         };
+        let pressure_energy = settings.formulation == GasFormulation::PressureEnergy;
         let mut sim = Self {
             kernel,
             domain,
@@ -448,6 +461,8 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
             divergence: vec![0.0; n],
             curl: vec![0.0; n],
             entropy: Vec::new(),
+            smoothed_energy: if pressure_energy { vec![0.0; n] } else { Vec::new() },
+            energy_correction: if pressure_energy { vec![0.0; n] } else { Vec::new() },
             potential: vec![0.0; n],
             softening_term: vec![0.0; n],
             step_start: vec![0; n],
@@ -916,7 +931,13 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
                 };
                 // ∇·v and |∇×v| at each solved h, over the solve's candidates:
                 // the limiter of the viscosity needs them.
-                let gradients = VelocityGradients { kernel: self.kernel, v: &self.predicted.velocity, m: &p.mass };
+                let pressure_energy = s.formulation == GasFormulation::PressureEnergy;
+                let gradients = VelocityGradients {
+                    kernel: self.kernel,
+                    v: &self.predicted.velocity,
+                    m: &p.mass,
+                    u: pressure_energy.then_some(&self.predicted.thermal[..]),
+                };
                 grad_h::solve_among(
                     self.kernel,
                     s.smoothing,
@@ -937,14 +958,22 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
                 Err(Unsolved::Elsewhere) => return Err(GasError::Elsewhere),
             }
         };
+        let pressure_energy = s.formulation == GasFormulation::PressureEnergy;
         for &i in &rows {
             self.particles.smoothing_length[i] = found.h[i];
             self.density[i] = found.density[i];
             self.omega[i] = found.omega[i];
+            if pressure_energy {
+                (self.smoothed_energy[i], self.energy_correction[i]) = gradients[i].energies;
+            }
         }
         self.timings.smoothing += lap();
         // The ghosts' smoothing lengths, densities and factors, from their owners.
         ranks.share(self);
+        if pressure_energy {
+            ranks.share_field(FieldMut::Scalar(&mut self.smoothed_energy));
+            ranks.share_field(FieldMut::Scalar(&mut self.energy_correction));
+        }
         let g = s.gamma;
         let p = &self.particles;
         let energies: Vec<f64>;
@@ -956,7 +985,8 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
                 &energies
             }
         };
-        self.pressure = self.density.iter().zip(u).map(|(rho, u)| (g - 1.0) * rho * u).collect();
+        let thermal_energy = if pressure_energy { &self.smoothed_energy } else { u };
+        self.pressure = self.density.iter().zip(thermal_energy).map(|(rho, u)| (g - 1.0) * rho * u).collect();
         self.sound_speed = self.pressure.iter().zip(&self.density).map(|(p, rho)| (g * p / rho).sqrt()).collect();
         let radii: Vec<f64> = p.smoothing_length.iter().map(|h| SUPPORT_PER_H * h).collect();
         let mut largest = [radii[..owned].iter().copied().fold(0.0, f64::max)];
@@ -1012,6 +1042,7 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
             divergence: &[],
             curl: &[],
             pressure_term: &[],
+            correction: &[],
             limiter: &[],
             zeta: &[],
             constant: 0.0,
@@ -1019,7 +1050,7 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
         let mut divergence = std::mem::take(&mut self.divergence);
         let mut curl = std::mem::take(&mut self.curl);
         for &i in &rows {
-            (divergence[i], curl[i]) = gradients[i];
+            (divergence[i], curl[i]) = (gradients[i].divergence, gradients[i].curl);
         }
         if s.balsara {
             // The limiter of a pair reads both particles' gradients.
@@ -1028,9 +1059,16 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
         }
         pass.divergence = &divergence;
         pass.curl = &curl;
-        let pressure_terms = pair_terms::pressure_terms(&self.pressure, &self.omega, &self.density);
+        let pressure_terms = if pressure_energy {
+            pair_terms::pressure_energy_factors(g, u, &self.density, &self.smoothed_energy)
+        } else {
+            pair_terms::pressure_terms(&self.pressure, &self.omega, &self.density)
+        };
         let limiters = pair_terms::limiters(s.balsara, &divergence, &curl, &self.sound_speed, &p.smoothing_length);
         pass.pressure_term = &pressure_terms;
+        if pressure_energy {
+            pass.correction = &self.energy_correction;
+        }
         pass.limiter = &limiters;
         let inverse_omega: Vec<f64> =
             if s.conductivity > 0.0 { self.omega.iter().map(|omega| 1.0 / omega).collect() } else { Vec::new() };
@@ -1125,6 +1163,11 @@ fn check_settings(s: &GasSettings) -> Result<(), GasError> {
     }
     if s.limiter > MAX_TIME_BINS {
         return bad("limiter", s.limiter as f64, &format!("0 to {MAX_TIME_BINS}"));
+    }
+    if s.entropy && s.formulation == GasFormulation::PressureEnergy {
+        return Err(GasError::Invalid(
+            "the pressure–energy formulation evolves u: it cannot be combined with entropy = true".into(),
+        ));
     }
     if let Some(g) = s.gravity {
         if !(g.constant > 0.0 && g.constant.is_finite()) {

@@ -4,7 +4,9 @@
 //! each particle's acceleration, energy rate and switch rate summed over
 //! its neighbours (the equations of the module above).
 
-use super::{GasSettings, Rate, ViscositySwitch, balsara1995, cullen_dehnen2010, morris_monaghan1997, price2008};
+use super::{
+    GasSettings, Rate, ViscositySwitch, balsara1995, cullen_dehnen2010, hopkins2013, morris_monaghan1997, price2008,
+};
 use crate::domain::Domain;
 use crate::kernels::{Kernel, ScaledKernel};
 use crate::math::Vector;
@@ -45,8 +47,11 @@ pub(super) struct Pass<'a, K: Kernel, const D: usize> {
     pub(super) divergence: &'a [f64],
     /// `|∇×v|` of every particle.
     pub(super) curl: &'a [f64],
-    /// `P/(Ω ρ²)` of every particle, the pressure force's factor.
+    /// `P/(Ω ρ²)` of every particle, the pressure force's factor; in the
+    /// pressure–energy scheme its `k_i`.
     pub(super) pressure_term: &'a [f64],
+    /// The pressure–energy scheme's `ǔ` of every particle (empty in the standard scheme).
+    pub(super) correction: &'a [f64],
     /// The Balsara factor of every particle (1 without the limiter).
     pub(super) limiter: &'a [f64],
     /// `ζ_i/Ω_i` of every particle, the adaptive-softening term (with self-gravity).
@@ -55,10 +60,23 @@ pub(super) struct Pass<'a, K: Kernel, const D: usize> {
     pub(super) constant: f64,
 }
 
+/// What each particle's smoothing-length solve gives the rates, summed
+/// over its candidates at its solved `h`.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct AtSolvedSums {
+    /// `∇·v_i`.
+    pub(super) divergence: f64,
+    /// `|∇×v_i|`.
+    pub(super) curl: f64,
+    /// The pressure–energy scheme's `(ū_i, ǔ_i)` ([`hopkins2013`]; zero in the standard one).
+    pub(super) energies: (f64, f64),
+}
+
 /// `(∇·v_i, |∇×v_i|)` at each particle's solved `h`, from its neighbours
 /// within `H_i` (Price 2012, eqs. 101–103, with the grad-h factor `Ω_i`):
 /// `∇·v_i = −Σ_j m_j v_ij·∇W_ij(h_i) / (Ω_i ρ_i)` and the curl likewise, summed
-/// over the smoothing-length solve's candidates.
+/// over the smoothing-length solve's candidates; and with the specific
+/// energies of the pressure–energy scheme, its smoothed energies.
 pub(super) struct VelocityGradients<'a, K, const D: usize> {
     /// The kernel.
     pub(super) kernel: K,
@@ -66,12 +84,15 @@ pub(super) struct VelocityGradients<'a, K, const D: usize> {
     pub(super) v: &'a [Vector<D>],
     /// Every particle's mass.
     pub(super) m: &'a [f64],
+    /// Every particle's specific internal energy, for the pressure–energy
+    /// scheme's sums (`None`: the standard scheme).
+    pub(super) u: Option<&'a [f64]>,
 }
 
 impl<K: Kernel, const D: usize> AtSolved<D> for VelocityGradients<'_, K, D> {
-    type Value = (f64, f64);
+    type Value = AtSolvedSums;
 
-    fn at_solved(&self, i: usize, h: f64, rho: f64, omega: f64, candidates: &[Candidate<D>]) -> (f64, f64) {
+    fn at_solved(&self, i: usize, h: f64, rho: f64, omega: f64, candidates: &[Candidate<D>]) -> AtSolvedSums {
         let w = ScaledKernel::<K, D>::new(self.kernel, SUPPORT_PER_H * h);
         let (mut div, mut curl) = (0.0, [0.0f64; 3]);
         for c in candidates {
@@ -88,13 +109,32 @@ impl<K: Kernel, const D: usize> AtSolved<D> for VelocityGradients<'_, K, D> {
             }
         }
         let scale = 1.0 / (omega * rho);
-        (div * scale, (curl[0] * curl[0] + curl[1] * curl[1] + curl[2] * curl[2]).sqrt() * scale)
+        let energies = match self.u {
+            Some(u) => hopkins2013::smoothed_energies(
+                &w,
+                self.m[i] * u[i],
+                rho,
+                omega,
+                candidates.iter().map(|c| (c.r, self.m[c.j as usize] * u[c.j as usize])),
+            ),
+            None => (0.0, 0.0),
+        };
+        AtSolvedSums {
+            divergence: div * scale,
+            curl: (curl[0] * curl[0] + curl[1] * curl[1] + curl[2] * curl[2]).sqrt() * scale,
+            energies,
+        }
     }
 }
 
 /// `P_i/(Ω_i ρ_i²)` of every particle.
 pub(super) fn pressure_terms(pressure: &[f64], omega: &[f64], rho: &[f64]) -> Vec<f64> {
     pressure.iter().zip(omega).zip(rho).map(|((p, omega), rho)| p / (omega * rho * rho)).collect()
+}
+
+/// The pressure–energy scheme's factor `k_i = (γ − 1) u_i/(ρ_i ū_i)` of every particle.
+pub(super) fn pressure_energy_factors(gamma: f64, u: &[f64], rho: &[f64], smoothed: &[f64]) -> Vec<f64> {
+    u.iter().zip(rho).zip(smoothed).map(|((&u, &rho), &s)| hopkins2013::factor(gamma, u, rho, s)).collect()
 }
 
 /// Every particle's Balsara factor, or 1 without the limiter.
@@ -154,9 +194,16 @@ impl<K: Kernel, const D: usize> Pass<'_, K, D> {
                     }
                 }
             }
-            let other = self.pressure_term[j];
-            let mut radial = -m_j * (own * f_i + other * f_j);
-            du += own * m_j * w * f_i;
+            let (mine, other) = if self.correction.is_empty() {
+                (own, self.pressure_term[j])
+            } else {
+                (
+                    hopkins2013::pair_term(own, self.correction[i], self.u[j]),
+                    hopkins2013::pair_term(self.pressure_term[j], self.correction[j], self.u[i]),
+                )
+            };
+            let mut radial = -m_j * (mine * f_i + other * f_j);
+            du += mine * m_j * w * f_i;
             let f_mean = 0.5 * (f_i + f_j);
             // 1/ρ̄_ij, for the viscosity and the conductivity.
             let inverse_rho_mean = 2.0 / (rho_i + self.rho[j]);

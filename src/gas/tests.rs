@@ -78,6 +78,26 @@ fn sod_with_the_cullen_dehnen_switch_and_no_floor() {
     assert!(drift < 2e-3, "total energy changed by {drift:.2e}");
 }
 
+/// Sod's tube with the pressure–energy formulation: within the standard
+/// scheme's bounds (8.7e-3, 1.7e-2 and 9.8e-3 when written, 14–20% above
+/// the standard scheme's: the smoothed pressure spreads the contact's jump of
+/// `u` into the force).
+#[test]
+fn sod_with_the_pressure_energy_formulation() {
+    let settings = GasSettings { formulation: GasFormulation::PressureEnergy, ..Default::default() };
+    let mut sim = sod_with(160, settings);
+    let e0 = total_energy(&sim);
+    run(&mut sim, 0.15);
+    let exact = shock_tube::exact(1.4);
+    let [rho, v, p, _u] = shock_tube::errors(&sim, &exact, 0.0, 0.45);
+    eprintln!("Sod, pressure-energy, 160 | 20: L1 ρ {rho:.3e}, v {v:.3e}, p {p:.3e}");
+    assert!(rho < 9e-3 && v < 1.7e-2 && p < 1e-2, "L1 errors ρ {rho}, v {v}, p {p}");
+    let plateau = shock_tube::plateau_pressure(&sim, &exact, 0.0, 0.02);
+    assert!((plateau / exact.star.pressure - 1.0).abs() < 0.02, "plateau pressure {plateau}");
+    let drift = (total_energy(&sim) - e0).abs() / e0;
+    assert!(drift < 2e-3, "total energy changed by {drift:.2e}");
+}
+
 /// The errors fall at least linearly with resolution.
 #[test]
 fn sod_errors_fall_with_resolution() {
@@ -101,9 +121,16 @@ fn sod_errors_fall_with_resolution() {
 }
 
 /// In a periodic box every pair term cancels: momentum is conserved to
-/// round-off and the total energy to the integrator's accuracy.
+/// round-off and the total energy to the integrator's accuracy, in both
+/// formulations of the pressure force.
 #[test]
 fn momentum_to_round_off_and_energy_in_a_periodic_box() {
+    for formulation in [GasFormulation::DensityEnergy, GasFormulation::PressureEnergy] {
+        periodic_box_conserves(formulation);
+    }
+}
+
+fn periodic_box_conserves(formulation: GasFormulation) {
     let domain = Domain::<2>::periodic_cube(1.0).unwrap();
     let n = 20;
     let mut p = GasParticles::<2>::default();
@@ -120,7 +147,7 @@ fn momentum_to_round_off_and_energy_in_a_periodic_box() {
         }
     }
     // One global step: every pair's terms act on both particles at once.
-    let settings = GasSettings { gamma: 5.0 / 3.0, balsara: true, time_bins: 1, ..Default::default() };
+    let settings = GasSettings { gamma: 5.0 / 3.0, balsara: true, time_bins: 1, formulation, ..Default::default() };
     let mut sim = GasSimulation::new(Cubic, domain, settings, p).unwrap();
     let (m0, e0) = (sim.momentum(), total_energy(&sim));
     run_to(&mut sim, 0.05);
@@ -128,7 +155,7 @@ fn momentum_to_round_off_and_energy_in_a_periodic_box() {
     let scale: f64 = sim.particles.mass.iter().zip(&sim.particles.velocity).map(|(m, v)| m * v.norm()).sum();
     assert!((m - m0).norm() < 1e-13 * scale, "momentum changed by {:?}", m - m0);
     let drift = (total_energy(&sim) - e0).abs() / e0;
-    eprintln!("periodic box: energy drift {drift:.2e} in {} steps", sim.steps);
+    eprintln!("periodic box, {formulation:?}: energy drift {drift:.2e} in {} steps", sim.steps);
     assert!(drift < 1e-4, "total energy changed by {drift:.2e} in {} steps", sim.steps);
 }
 
@@ -306,18 +333,22 @@ fn gresho_vortex_error_falls_with_the_neighbour_number() {
 }
 
 /// The Kelvin–Helmholtz layer: the set-up has McNally et al.'s profile in
-/// its equal-mass particles, and the seeded mode grows (128 particles across
-/// the dense layer; at 64 the dissipation holds it back, M falls to 0.0044 by
-/// t = 1).
+/// its equal-mass particles, and with the scene's scheme (pressure–energy,
+/// Wendland C6 at η = 2.5, Cullen & Dehnen's switch) the seeded mode grows at
+/// McNally et al.'s rate already at 64 particles across the dense layer.
 #[test]
-fn kelvin_helmholtz_mode_grows() {
-    let mut sim = scene::<2>("kh-2d", 1.0 / 128.0);
+fn kelvin_helmholtz_mode_grows_at_the_reference_rate() {
+    use crate::kernels::wendland::WendlandC6;
+    let set = ["particles.spacing=0.015625".to_string()];
+    let (scene, _) = crate::scene::GasScene::load_with("kh-2d", &set).unwrap();
+    assert_eq!(scene.particles.kernel, crate::kernels::KernelKind::WendlandC6);
+    let mut sim = GasSimulation::<WendlandC6, 2>::from_scene(&scene, WendlandC6).unwrap();
     let masses = &sim.particles.mass;
     assert!(masses.iter().all(|&m| m == masses[0]), "equal masses");
     let layer = kelvin_helmholtz::MCNALLY;
     for y in [0.1, 0.25, 0.4, 0.5] {
         let near: Vec<f64> = (0..sim.particles.len())
-            .filter(|&i| (sim.particles.position[i][1] - y).abs() < 0.01)
+            .filter(|&i| (sim.particles.position[i][1] - y).abs() < 0.02)
             .map(|i| sim.density[i])
             .collect();
         let mean = near.iter().sum::<f64>() / near.len() as f64;
@@ -326,13 +357,15 @@ fn kelvin_helmholtz_mode_grows() {
     let m0 = kelvin_helmholtz::mode_amplitude(&sim);
     assert!((m0 / 0.01 - 1.0).abs() < 0.01, "the seed's amplitude {m0}");
     let mut samples = Vec::new();
-    for t in [0.5, 1.0] {
-        run_to(&mut sim, t);
+    for (t, _) in &kelvin_helmholtz::REFERENCE[..2] {
+        while sim.time < *t {
+            sim.step(*t).unwrap();
+        }
         samples.push(kelvin_helmholtz::mode_amplitude(&sim));
     }
-    // 0.0085 and 0.0157 when written.
-    eprintln!("KH, 128 across the dense layer: M(0.5) = {:.4}, M(1.0) = {:.4}", samples[0], samples[1]);
-    assert!(samples[1] > 1.5 * samples[0], "M(0.5) = {}, M(1.0) = {}", samples[0], samples[1]);
+    eprintln!("KH, 64 across the dense layer: M(0.5) = {:.4}, M(1.0) = {:.4}", samples[0], samples[1]);
+    let reference = kelvin_helmholtz::REFERENCE[1].1;
+    assert!((samples[1] / reference - 1.0).abs() < 0.15, "M(1.0) = {} against {reference}", samples[1]);
 }
 
 /// The entropy variant: without dissipation `A` does not change at all (the
@@ -501,7 +534,9 @@ fn velocity_gradients_of_a_linear_field_at_the_solved_smoothing_lengths() {
         .collect();
     let ids: Vec<u64> = (0..n as u64).collect();
     let among = Among { owned: n, rows: None, ids: &ids, whole: None, reach: f64::INFINITY, largest: &|x| x };
-    let gradients = VelocityGradients { kernel: Cubic, v: &v, m: &p.mass };
+    // The pressure–energy sums of a varying energy, against the same brute force.
+    let u: Vec<f64> = p.position.iter().map(|x| 1.0 + x[0] + 0.5 * x[1] * x[2]).collect();
+    let gradients = VelocityGradients { kernel: Cubic, v: &v, m: &p.mass, u: Some(&u) };
     let settings = SmoothingLengthSettings::default();
     let (found, values) =
         solve_among(Cubic, settings, &domain, &p.position, &p.mass, &vec![0.1; n], &among, &gradients).unwrap();
@@ -514,14 +549,17 @@ fn velocity_gradients_of_a_linear_field_at_the_solved_smoothing_lengths() {
             continue;
         }
         interior += 1;
-        let (div, rot) = values[i];
+        let (div, rot) = (values[i].divergence, values[i].curl);
         assert!((div - 0.5).abs() < 0.01 * 0.5, "particle {i}: ∇·v {div}, tr A 0.5");
         assert!((rot - curl_length).abs() < 0.01 * curl_length, "particle {i}: |∇×v| {rot} against {curl_length}");
         let w = ScaledKernel::<Cubic, 3>::new(Cubic, SUPPORT_PER_H * found.h[i]);
         let (mut div_sum, mut curl_sum) = (0.0, [0.0; 3]);
+        let (mut smoothed, mut slope) = (p.mass[i] * u[i] * w.w(0.0), 3.0 * p.mass[i] * u[i] * w.w(0.0));
         for j in (0..n).filter(|&j| j != i) {
             let r_ij = domain.separation(p.position[i], p.position[j]);
             let r = r_ij.norm();
+            smoothed += p.mass[j] * u[j] * w.w(r);
+            slope += p.mass[j] * u[j] * (3.0 * w.w(r) + r * w.dw_dr(r));
             let grad = r_ij * (w.dw_dr(r) / r);
             let v_ij = v[i] - v[j];
             div_sum -= p.mass[j] * v_ij.dot(grad);
@@ -536,6 +574,12 @@ fn velocity_gradients_of_a_linear_field_at_the_solved_smoothing_lengths() {
         }
         let scale = 1.0 / (found.omega[i] * found.density[i]);
         let brute = (div_sum * scale, scale * curl_sum.iter().map(|c| c * c).sum::<f64>().sqrt());
+        let energies = (smoothed / found.density[i], -slope * scale / 3.0);
+        let (got, tol) = (values[i].energies, 1e-12 * u[i]);
+        assert!(
+            (got.0 - energies.0).abs() < tol && (got.1 - energies.1).abs() < tol,
+            "particle {i}: (ū, ǔ) {got:?} against {energies:?}"
+        );
         assert!(
             (div - brute.0).abs() < 1e-12 && (rot - brute.1).abs() < 1e-12,
             "particle {i}: {:?} vs {brute:?}",
@@ -543,4 +587,55 @@ fn velocity_gradients_of_a_linear_field_at_the_solved_smoothing_lengths() {
         );
     }
     assert!(interior > 100, "{interior} interior particles");
+}
+
+/// A contact in pressure balance, at rest: stripes of density 1 and 2
+/// (equal masses, lattices of spacings in the ratio √2) with one pressure.
+/// The standard scheme's pressure `(γ − 1)ρu` has a blip at each contact, where
+/// `ρ` is smoothed over both sides and `u` is not, and pushes the particles
+/// there; the pressure–energy scheme's `P̄` has almost none. Both schemes
+/// hold the flow away from the contacts at rest alike.
+#[test]
+fn a_contact_in_pressure_balance_is_pushed_far_less_by_the_pressure_energy_scheme() {
+    let peak = |formulation: GasFormulation| {
+        let (domain, p) = pressure_balanced_stripes(48, 5.0 / 3.0);
+        let settings = GasSettings { gamma: 5.0 / 3.0, formulation, conductivity: 0.0, ..Default::default() };
+        let sim = GasSimulation::new(Cubic, domain, settings, p).unwrap();
+        let pressure_spread = {
+            let (lo, hi) = sim.pressure.iter().fold((f64::MAX, 0.0f64), |(lo, hi), &p| (lo.min(p), hi.max(p)));
+            hi / lo - 1.0
+        };
+        let accel = sim.rates.acceleration.iter().map(|a| a.norm()).fold(0.0, f64::max);
+        (accel, pressure_spread)
+    };
+    let (standard, standard_spread) = peak(GasFormulation::DensityEnergy);
+    let (smoothed, smoothed_spread) = peak(GasFormulation::PressureEnergy);
+    eprintln!(
+        "contact at rest: largest |a| {standard:.3e} standard, {smoothed:.3e} pressure-energy; \
+         pressure spread {standard_spread:.3e} and {smoothed_spread:.3e}"
+    );
+    assert!(standard_spread > 0.1, "the standard scheme's blip: {standard_spread}");
+    assert!(smoothed_spread < 0.25 * standard_spread, "the smoothed pressure's spread {smoothed_spread}");
+    assert!(smoothed < 0.25 * standard, "largest |a|: {smoothed} against {standard}");
+}
+
+/// The periodic unit square with `ρ = 2` for `¼ ≤ y < ¾` and 1 elsewhere, at
+/// rest, `P = 1`: `n` particles across the dense stripe's rows, equal masses.
+fn pressure_balanced_stripes(n: usize, gamma: f64) -> (Domain<2>, GasParticles<2>) {
+    let domain = Domain::<2>::periodic_cube(1.0).unwrap();
+    let mut p = GasParticles::<2>::default();
+    let total = 0.5 * 2.0 + 0.5 * 1.0;
+    let (dense, light) = (n, (n as f64 / 2f64.sqrt()).round() as usize);
+    let count = dense * dense / 2 + light * light / 2;
+    let mass = total / count as f64;
+    for (rows, across, lo, rho) in [(dense / 2, dense, 0.25, 2.0), (light / 2, light, 0.75, 1.0)] {
+        for r in 0..rows {
+            for c in 0..across {
+                let y = (lo + (r as f64 + 0.5) * 0.5 / rows as f64).rem_euclid(1.0);
+                let x = (c as f64 + 0.5) / across as f64;
+                p.push(Vector::new([x, y]), Vector::zeros(), mass, 1.0 / ((gamma - 1.0) * rho), 1.2 / across as f64);
+            }
+        }
+    }
+    (domain, p)
 }

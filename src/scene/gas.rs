@@ -35,6 +35,9 @@
 //! conductivity = 1.0            # α_u of Price (2008) in [0, 10]; 0 = off
 //! entropy = false               # evolve A = P/ρ^γ instead of u (GADGET-2's choice): A holds
 //!                               # exactly where the flow is adiabatic, the energy only approximately
+//! formulation = "density-energy"    # the pressure force: "density-energy" (standard SPH, P = (γ−1)ρu)
+//!                               # | "pressure-energy" (Hopkins 2013: P̄ = (γ−1)Σ m u W, no blip at
+//!                               # a contact; for shear flows across densities; not with entropy)
 //! time_bins = 12                # in [1, 31]: individual time steps in power-of-two bins, the
 //!                               # shortest 2^-(time_bins-1) of the longest; 1 = one global step
 //! limiter = 1                   # in [0, 31]: a particle's step is at most 2^limiter times its
@@ -227,6 +230,9 @@ pub struct GasConfig {
     /// Evolve the entropy function instead of the internal energy.
     #[serde(default)]
     pub entropy: bool,
+    /// The pressure force's discretisation.
+    #[serde(default)]
+    pub formulation: crate::physics::pressure::GasFormulation,
     /// The power-of-two bins of individual time steps (1: a global step).
     #[serde(default = "default_time_bins")]
     pub time_bins: u32,
@@ -659,6 +665,12 @@ impl GasScene {
         }
         if !(0.0..=10.0).contains(&g.conductivity) {
             return fail("gas.conductivity", format!("must be in [0, 10], got {}", num(g.conductivity)));
+        }
+        if g.entropy && g.formulation == crate::physics::pressure::GasFormulation::PressureEnergy {
+            return fail(
+                "gas.formulation",
+                "\"pressure-energy\" evolves u: it cannot be combined with gas.entropy = true".to_string(),
+            );
         }
         let most = crate::integrate::time_bins::MAX_TIME_BINS;
         if !(1..=most).contains(&g.time_bins) {

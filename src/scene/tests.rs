@@ -31,7 +31,7 @@ fn gas_and_liquid_scenes_are_told_apart() {
 /// the key and the allowed range.
 #[test]
 fn bad_gas_scenes_are_refused_with_the_key() {
-    let cases: [(&str, &[&str], &[&str]); 10] = [
+    let cases: [(&str, &[&str], &[&str]); 12] = [
         ("sod-1d", &["gas.gamma=1.0"], &["gas.gamma", "(1, 10]"]),
         ("sod-1d", &["particles.hfact=0.1"], &["particles.hfact", "[0.8, 4]"]),
         ("sod-1d", &["particles.spacing=0.5"], &["particles.spacing", "quarter"]),
@@ -42,6 +42,8 @@ fn bad_gas_scenes_are_refused_with_the_key() {
         ("gresho-2d", &["domain.periodic=[true, false]"], &["initial.type", "periodic"]),
         ("kh-2d", &["domain.max=[1.0, 2.0]"], &["initial.type", "unit box"]),
         ("noh-2d", &["particles.spacing=1e-7"], &["particles.spacing"]),
+        ("kh-2d", &["gas.entropy=true"], &["gas.formulation", "entropy"]),
+        ("sod-1d", &["gas.formulation=\"pressure\""], &["formulation", "pressure-energy"]),
     ];
     for (name, set, words) in cases {
         let overrides: Vec<String> = set.iter().map(|s| s.to_string()).collect();

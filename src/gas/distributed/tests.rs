@@ -76,8 +76,17 @@ fn a_periodic_vortex_with_the_limiter_has_the_same_bits_on_any_number_of_ranks()
 
 #[test]
 fn the_entropy_variant_has_the_same_bits_on_any_number_of_ranks() {
-    let gas = start("kh-2d", &["particles.spacing=0.03125", "gas.entropy=true"]);
-    check_identity::<2>("kh-2d (entropy)", &gas, 10, None);
+    let overrides = ["particles.spacing=0.03125", "gas.entropy=true", "gas.formulation=\"density-energy\""];
+    check_identity::<2>("kh-2d (entropy)", &start("kh-2d", &overrides), 10, None);
+}
+
+/// The pressure–energy scheme's smoothed energies of the ghosts come from
+/// their owners, and inactive particles' from their last update.
+#[test]
+fn the_pressure_energy_formulation_has_the_same_bits_on_any_number_of_ranks() {
+    let gas = start("kh-2d", &["particles.spacing=0.03125"]);
+    assert_eq!(gas.settings().formulation, crate::gas::GasFormulation::PressureEnergy);
+    check_identity::<2>("kh-2d (pressure-energy)", &gas, 10, Some(4));
 }
 
 #[test]

@@ -25,6 +25,19 @@ pub enum Pressure {
     Muller2003,
 }
 
+/// How a gas's pressure force is discretised (`[gas] formulation`; the
+/// pair terms are in [`crate::gas`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GasFormulation {
+    /// The standard density–energy SPH: `P_i = (γ − 1) ρ_i u_i`.
+    #[default]
+    DensityEnergy,
+    /// Pressure–energy SPH, the smoothed pressure `P̄_i = (γ − 1) Σ_j m_j u_j W_ij(h_i)`
+    /// ([`crate::gas::hopkins2013`]).
+    PressureEnergy,
+}
+
 impl Pressure {
     /// The acceleration of `i` due to `j`. `spiky_grad` is `∇_i W_spiky(r_ij)`,
     /// used by the Müller form only.
