@@ -75,28 +75,40 @@ fn sod_run_writes_gas_frames_and_its_errors() {
 }
 
 /// A run stopped at a frame and continued from its checkpoint ends with the
-/// same bits as one that ran through.
+/// same bits as one that ran through, in both formulations of the pressure force.
 #[test]
 fn a_gas_restart_continues_with_the_same_bits() {
     let dir = tempfile::tempdir().unwrap();
-    let set = ["--set", "particles.spacing=0.00625", "--set", "output.csv=true", "--set", "output.png=\"none\""];
-    let whole = dir.path().join("whole");
-    let mut args = vec!["run", "sod-1d", "--out", whole.to_str().unwrap()];
-    args.extend(set);
-    assert!(sph(&args).status.success());
-    let part = dir.path().join("part");
-    let mut args = vec!["run", "sod-1d", "--out", part.to_str().unwrap(), "--end-time", "0.07"];
-    args.extend(set);
-    let first = sph(&args);
-    assert!(first.status.success(), "{}", text(&first.stderr));
-    let checkpoint = part.join("checkpoint.bin");
-    let resumed = sph(&["run", "--restart", checkpoint.to_str().unwrap(), "--end-time", "0.15"]);
-    assert!(resumed.status.success(), "{}", text(&resumed.stderr));
-    assert!(text(&resumed.stdout).contains("continuing from t = 0.07"), "{}", text(&resumed.stdout));
-    let last = |dir: &Path| std::fs::read_to_string(dir.join("frames/frame_00015.csv")).unwrap();
-    assert_eq!(last(&whole), last(&part), "the restarted run's last frame differs");
-    let rows = |dir: &Path| std::fs::read_to_string(dir.join("diagnostics.csv")).unwrap();
-    assert_eq!(rows(&whole), rows(&part), "the diagnostics differ");
+    for formulation in ["density-energy", "pressure-energy"] {
+        let chosen = format!("gas.formulation=\"{formulation}\"");
+        let set = [
+            "--set",
+            "particles.spacing=0.00625",
+            "--set",
+            "output.csv=true",
+            "--set",
+            "output.png=\"none\"",
+            "--set",
+            &chosen,
+        ];
+        let whole = dir.path().join(format!("whole-{formulation}"));
+        let mut args = vec!["run", "sod-1d", "--out", whole.to_str().unwrap()];
+        args.extend(set);
+        assert!(sph(&args).status.success());
+        let part = dir.path().join(format!("part-{formulation}"));
+        let mut args = vec!["run", "sod-1d", "--out", part.to_str().unwrap(), "--end-time", "0.07"];
+        args.extend(set);
+        let first = sph(&args);
+        assert!(first.status.success(), "{}", text(&first.stderr));
+        let checkpoint = part.join("checkpoint.bin");
+        let resumed = sph(&["run", "--restart", checkpoint.to_str().unwrap(), "--end-time", "0.15"]);
+        assert!(resumed.status.success(), "{}", text(&resumed.stderr));
+        assert!(text(&resumed.stdout).contains("continuing from t = 0.07"), "{}", text(&resumed.stdout));
+        let last = |dir: &Path| std::fs::read_to_string(dir.join("frames/frame_00015.csv")).unwrap();
+        assert_eq!(last(&whole), last(&part), "{formulation}: the restarted run's last frame differs");
+        let rows = |dir: &Path| std::fs::read_to_string(dir.join("diagnostics.csv")).unwrap();
+        assert_eq!(rows(&whole), rows(&part), "{formulation}: the diagnostics differ");
+    }
 }
 
 /// Every gas scene runs from the command line at a small size, and its check
@@ -136,20 +148,24 @@ fn every_gas_scene_runs_small() {
         let printed = std::fs::read_to_string(out.join("summary.txt")).unwrap();
         assert!(printed.contains("\ntime: smoothing lengths and densities "), "{name}: {printed}");
         assert!(out.join("frames/frame_00000.png").is_file(), "{name}: no PNG frame");
+        if name == "kh-2d" {
+            assert!(out.join("mode.png").is_file(), "kh-2d: no mode.png");
+        }
     }
 }
 
 #[test]
 fn the_gas_step_benchmark_reports_its_figure() {
-    let result = sph(&["bench", "step", "--scene", "sedov-3d", "--spacing", "0.1", "--steps", "2", "--json"]);
+    // A 2D blast: a step of a 3D blast this coarse spans thousands of substeps.
+    let result = sph(&["bench", "step", "--scene", "sedov-2d", "--spacing", "0.04", "--steps", "2", "--json"]);
     assert!(result.status.success(), "{}", text(&result.stderr));
     let figures: serde_json::Value = serde_json::from_str(text(&result.stdout).trim()).unwrap();
-    assert_eq!(figures["dim"], 3);
+    assert_eq!(figures["dim"], 2);
     assert!(figures["us_per_particle_step"].as_f64().unwrap() > 0.0, "{figures}");
     // The split of the steps' time, part by part.
     let forces = figures["time_s"]["forces"].as_f64().unwrap_or(-1.0);
     assert!(forces > 0.0, "{figures}");
-    let plain = sph(&["bench", "step", "--scene", "sedov-3d", "--spacing", "0.1", "--steps", "2"]);
+    let plain = sph(&["bench", "step", "--scene", "sedov-2d", "--spacing", "0.04", "--steps", "2"]);
     assert!(text(&plain.stdout).contains("\ntime: smoothing lengths and densities "), "{}", text(&plain.stdout));
 }
 

@@ -205,7 +205,7 @@ fn check<K: Kernel, const D: usize>(
                 })
                 .collect();
             summary.push_str(&format!(
-                "mode amplitude (McNally et al. 2012) against their converged reference: {}; mode.csv\n",
+                "mode amplitude (McNally et al. 2012) against their converged reference: {}; mode.csv, mode.png\n",
                 if rows.is_empty() { "no frames at the reference times".to_string() } else { rows.join(", ") }
             ));
             if let Some(rate) = kelvin_helmholtz::growth_rate(&output.mode) {
@@ -221,6 +221,23 @@ fn check<K: Kernel, const D: usize>(
             if let Some(&(_, m)) = output.mode.last() {
                 set("mode_amplitude", m);
             }
+            let path = output.folder.record(&["mode.png"])?;
+            let chart = LineChart {
+                title: format!("{}: the Kelvin–Helmholtz mode", output.scene.name_or("sph run")),
+                x_label: "t".into(),
+                y_label: "mode amplitude M".into(),
+                log_x: false,
+                log_y: true,
+                series: vec![
+                    Series { label: "sph".into(), points: output.mode.clone(), style: SeriesStyle::Line },
+                    Series {
+                        label: "McNally et al. (2012), converged".into(),
+                        points: kelvin_helmholtz::REFERENCE.to_vec(),
+                        style: SeriesStyle::Markers,
+                    },
+                ],
+            };
+            crate::plot::line_chart(&path, &chart)?;
         }
         Reference::Evrard { potential_energy } => {
             let rows = output.diagnostics_columns(&[
