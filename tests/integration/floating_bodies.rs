@@ -283,14 +283,29 @@ fn a_floating_box_floats_level_at_its_archimedes_draft() {
 /// is not still). At this size they miss the scene's bounds a little: the
 /// draft is 2.6–5.3% short and the box rolls to 1.3° (the full size is in
 /// the README); the test holds them to 6% and 2°, its heave decaying.
+/// (One test per solver, so that they run side by side.)
+fn floats_at_its_draft_with(solver: &str) {
+    let Floating { draft, angle, early, late, .. } = floating_box(solver, &[("alpha = 0.02", "alpha = 0.1")]);
+    assert!((draft / 0.05 - 1.0).abs() < 0.06, "{solver}: draft {draft} m");
+    assert!(angle < 2.0, "{solver}: angle {angle}°");
+    assert!(late < 0.5 * early, "{solver}: the heave does not decay: ±{early} m then ±{late} m");
+}
+
 #[test]
-fn a_floating_box_floats_at_its_archimedes_draft_with_the_incompressible_solvers() {
-    for solver in ["dfsph", "iisph", "pcisph"] {
-        let Floating { draft, angle, early, late, .. } = floating_box(solver, &[("alpha = 0.02", "alpha = 0.1")]);
-        assert!((draft / 0.05 - 1.0).abs() < 0.06, "{solver}: draft {draft} m");
-        assert!(angle < 2.0, "{solver}: angle {angle}°");
-        assert!(late < 0.5 * early, "{solver}: the heave does not decay: ±{early} m then ±{late} m");
-    }
+fn a_floating_box_floats_at_its_archimedes_draft_with_dfsph() {
+    floats_at_its_draft_with("dfsph");
+}
+
+/// As [`a_floating_box_floats_at_its_archimedes_draft_with_dfsph`].
+#[test]
+fn a_floating_box_floats_at_its_archimedes_draft_with_iisph() {
+    floats_at_its_draft_with("iisph");
+}
+
+/// As [`a_floating_box_floats_at_its_archimedes_draft_with_dfsph`].
+#[test]
+fn a_floating_box_floats_at_its_archimedes_draft_with_pcisph() {
+    floats_at_its_draft_with("pcisph");
 }
 
 /// A box ten times lighter than the water (density 100 kg/m³) floats with
