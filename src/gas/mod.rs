@@ -35,7 +35,9 @@
 //! `Π_ij = (−α_ij c̄ μ + 2α_ij μ²)/ρ̄` for approaching pairs, `μ = h̄ v_ij·r_ij/(r² +
 //! 0.01 h̄²)`, `α_ij = ½(α_i + α_j)` from the switch of
 //! [`morris_monaghan1997`], times the [`balsara1995`] limiter if chosen; the
-//! conductivity is [`price2008`]'s. Every pair term is antisymmetric, so
+//! conductivity is [`price2008`]'s. In pressure–energy SPH
+//! ([`GasSettings::formulation`]) the pressure terms are [`hopkins2013`]'s:
+//! `m_j k_i (u_j − ǔ_i)` in place of `m_j P_i/(Ω_i ρ_i²)`. Every pair term is antisymmetric, so
 //! momentum is conserved to round-off and the total energy to the
 //! integrator's accuracy (tests). Each particle sums its own neighbours in
 //! the order of their ids, found by searches at each particle's own scale
