@@ -908,6 +908,7 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
         now: u64,
     ) -> Result<(), GasError> {
         let s = self.settings;
+        let pressure_energy = s.formulation == GasFormulation::PressureEnergy;
         let owned = self.particles.len() - self.ghosts;
         let rows: Vec<usize> =
             (0..owned).filter(|&i| self.particles.fixed[i] || self.step_start[i] + self.step_ticks[i] == now).collect();
@@ -933,7 +934,6 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
                 };
                 // ∇·v and |∇×v| at each solved h, over the solve's candidates:
                 // the limiter of the viscosity needs them.
-                let pressure_energy = s.formulation == GasFormulation::PressureEnergy;
                 let gradients = VelocityGradients {
                     kernel: self.kernel,
                     v: &self.predicted.velocity,
@@ -960,7 +960,6 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
                 Err(Unsolved::Elsewhere) => return Err(GasError::Elsewhere),
             }
         };
-        let pressure_energy = s.formulation == GasFormulation::PressureEnergy;
         for &i in &rows {
             self.particles.smoothing_length[i] = found.h[i];
             self.density[i] = found.density[i];
