@@ -31,6 +31,7 @@ impl GasSettings {
             switch: g.switch,
             balsara: g.balsara,
             conductivity: g.conductivity,
+            conductivity_limiter: g.conductivity_limiter,
             entropy: g.entropy,
             formulation: g.formulation,
             time_bins: g.time_bins,

@@ -99,6 +99,10 @@ pub struct GasSettings {
     pub balsara: bool,
     /// The artificial conductivity's `α_u` (0: none).
     pub conductivity: f64,
+    /// With a viscosity switch, `α_u` of a pair times
+    /// [`price2008::shock_limiter`] of the larger of its viscosities' `α`:
+    /// no conduction where the switch has found a shock.
+    pub conductivity_limiter: bool,
     /// Evolve the entropy function `A = P/ρ^γ` instead of `u` (as GADGET-2
     /// does): `dA/dt = (γ − 1)/ρ^(γ−1) · (du/dt of the dissipation)`, so that
     /// `A` is constant, exactly, wherever the flow is adiabatic; the total
@@ -140,6 +144,7 @@ impl Default for GasSettings {
             switch: ViscositySwitch::MorrisMonaghan1997,
             balsara: false,
             conductivity: 1.0,
+            conductivity_limiter: true,
             entropy: false,
             formulation: GasFormulation::DensityEnergy,
             gravity: None,

@@ -171,6 +171,13 @@ impl<K: Kernel, const D: usize> Pass<'_, K, D> {
         let (mut a, mut du, mut heating, mut signal) = (Vector::<D>::zeros(), 0.0, 0.0, self.sound[i]);
         // Cullen & Dehnen's d(∇·v)/dt: Σ m_j (v_i − v_j)_b ∂_a W_ij(h_i) and Σ m_j (a_i − a_j)·∇W_ij(h_i).
         let rate_of_divergence = s.switch == ViscositySwitch::CullenDehnen2010;
+        let conductivity_limit = |alpha: f64| {
+            if s.switch == ViscositySwitch::None || !s.conductivity_limiter {
+                1.0
+            } else {
+                price2008::shock_limiter(alpha, s.alpha_min, s.alpha_max)
+            }
+        };
         let (mut gradient, mut divergence_of_a) = ([[0.0f64; D]; D], 0.0);
         for &j in self.lists.neighbours(i) {
             let j = j as usize;
@@ -230,8 +237,8 @@ impl<K: Kernel, const D: usize> Pass<'_, K, D> {
                 } else {
                     price2008::signal_speed(self.pressure[i], self.pressure[j], inverse_rho_mean)
                 };
-                heating +=
-                    m_j * price2008::energy_rate(s.conductivity, vsig, self.u[i], self.u[j], f_bar, inverse_rho_mean);
+                let alpha_u = s.conductivity * conductivity_limit(self.alpha[i].max(self.alpha[j]));
+                heating += m_j * price2008::energy_rate(alpha_u, vsig, self.u[i], self.u[j], f_bar, inverse_rho_mean);
             }
             a += unit * radial;
         }

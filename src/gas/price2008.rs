@@ -30,6 +30,16 @@ pub fn flow_signal_speed(approach: f64) -> f64 {
     approach.abs()
 }
 
+/// The factor on `α_u` in a shock: `1 − (α − α_min)/(α_max − α_min)` of the
+/// viscosity's `α`, in `[0, 1]`.
+#[inline]
+pub fn shock_limiter(alpha: f64, alpha_min: f64, alpha_max: f64) -> f64 {
+    if alpha_max <= alpha_min {
+        return 1.0;
+    }
+    (1.0 - (alpha - alpha_min) / (alpha_max - alpha_min)).clamp(0.0, 1.0)
+}
+
 /// The pair's `du_i/dt` contribution per unit of `m_j`, given `1/ρ̄_ij`.
 #[inline]
 pub fn energy_rate(alpha_u: f64, signal: f64, u_i: f64, u_j: f64, mean_f: f64, inverse_mean_density: f64) -> f64 {
@@ -39,6 +49,18 @@ pub fn energy_rate(alpha_u: f64, signal: f64, u_i: f64, u_j: f64, mean_f: f64, i
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_limiter_stands_the_conductivity_down_in_a_shock_only() {
+        assert_eq!(shock_limiter(0.1, 0.1, 1.0), 1.0);
+        assert_eq!(shock_limiter(1.0, 0.1, 1.0), 0.0);
+        assert!((shock_limiter(0.55, 0.1, 1.0) - 0.5).abs() < 1e-15);
+        // Out of range and degenerate switches: within [0, 1], and no limit
+        // without a range.
+        assert_eq!(shock_limiter(0.0, 0.1, 1.0), 1.0);
+        assert_eq!(shock_limiter(2.0, 0.1, 1.0), 0.0);
+        assert_eq!(shock_limiter(1.0, 1.0, 1.0), 1.0);
+    }
 
     #[test]
     fn heat_flows_from_hot_to_cold_only_where_pressure_jumps() {

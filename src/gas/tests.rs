@@ -78,20 +78,27 @@ fn sod_with_the_cullen_dehnen_switch_and_no_floor() {
     assert!(drift < 2e-3, "total energy changed by {drift:.2e}");
 }
 
-/// Sod's tube with the pressure–energy formulation: within the standard
-/// scheme's bounds (8.7e-3, 1.7e-2 and 9.8e-3 when written, 14–20% above
-/// the standard scheme's: the smoothed pressure spreads the contact's jump of
-/// `u` into the force).
+/// Sod's tube with the pressure–energy formulation, against the standard
+/// scheme on the same tube: each L1 error within 30% of the standard one
+/// (13–17% above it when written: the smoothed pressure spreads the
+/// contact's jump of `u` into the force), the plateau and the energy held.
 #[test]
 fn sod_with_the_pressure_energy_formulation() {
+    let exact = shock_tube::exact(1.4);
+    let standard = {
+        let mut sim = sod_with(160, GasSettings::default());
+        run(&mut sim, 0.15);
+        shock_tube::errors(&sim, &exact, 0.0, 0.45)
+    };
     let settings = GasSettings { formulation: GasFormulation::PressureEnergy, ..Default::default() };
     let mut sim = sod_with(160, settings);
     let e0 = total_energy(&sim);
     run(&mut sim, 0.15);
-    let exact = shock_tube::exact(1.4);
-    let [rho, v, p, _u] = shock_tube::errors(&sim, &exact, 0.0, 0.45);
-    eprintln!("Sod, pressure-energy, 160 | 20: L1 ρ {rho:.3e}, v {v:.3e}, p {p:.3e}");
-    assert!(rho < 9e-3 && v < 1.7e-2 && p < 1e-2, "L1 errors ρ {rho}, v {v}, p {p}");
+    let errors = shock_tube::errors(&sim, &exact, 0.0, 0.45);
+    eprintln!("Sod, 160 | 20, L1 ρ, v, p: pressure-energy {:?}, standard {:?}", &errors[..3], &standard[..3]);
+    for (k, (e, reference)) in errors.iter().zip(&standard).take(3).enumerate() {
+        assert!(*e < 1.3 * reference, "L1 error {k}: {e} against the standard scheme's {reference}");
+    }
     let plateau = shock_tube::plateau_pressure(&sim, &exact, 0.0, 0.02);
     assert!((plateau / exact.star.pressure - 1.0).abs() < 0.02, "plateau pressure {plateau}");
     let drift = (total_energy(&sim) - e0).abs() / e0;
@@ -237,6 +244,24 @@ fn sedov_blast_2d_against_the_similarity_solution() {
     eprintln!("Sedov 2D, dx = {dx}: shock {radius:.4} against {exact:.4}; energy {drift:.2e}; {} steps", sim.steps);
     assert!((radius / exact - 1.0).abs() < 0.04, "shock at {radius}, exact {exact}");
     assert!(drift < 2e-3, "energy changed by {drift:.2e}");
+}
+
+/// The conductivity stood down in the blast's shell (Price's signal speed is
+/// largest there): the densest ring at 0.74 of the exact jump with the
+/// limiter, 0.61 without it (spacing 0.02, when written).
+#[test]
+fn the_conductivity_stands_down_in_the_blast_shell() {
+    let dx = 0.02;
+    let peak = |limited: bool| {
+        let mut sim = scene::<2>("sedov-2d", dx);
+        sim.settings.conductivity_limiter = limited;
+        run_to(&mut sim, 0.1);
+        sedov_taylor::densest_shell(&sim, Vector::zeros(), 0.5 * dx, 0.5).1 / 4.0
+    };
+    let (limited, full) = (peak(true), peak(false));
+    eprintln!("Sedov 2D, dx = {dx}: densest ring {limited:.3} of the jump limited, {full:.3} with full conductivity");
+    assert!(limited > 0.7, "densest ring {limited} of the jump");
+    assert!(limited > 1.1 * full, "limited {limited} against full {full}");
 }
 
 /// Individual time steps against one global step on the 2D blast: the same

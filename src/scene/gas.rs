@@ -33,6 +33,9 @@
 //! alpha_max = 1.0               # in [0, 10]; β = 2α
 //! balsara = false               # the Balsara (1995) limiter, for shear flows
 //! conductivity = 1.0            # α_u of Price (2008) in [0, 10]; 0 = off
+//! conductivity_limiter = true   # with a switch, α_u × (1 − (α − α_min)/(α_max − α_min)) of the pair's
+//!                               # larger viscosity α (SPHENIX's limiter, Borrow et al. 2022): no
+//!                               # conduction in a shock, where it would spread the shell's density
 //! entropy = false               # evolve A = P/ρ^γ instead of u (GADGET-2's choice): A holds
 //!                               # exactly where the flow is adiabatic, the energy only approximately
 //! formulation = "density-energy"    # the pressure force: "density-energy" (standard SPH, P = (γ−1)ρu)
@@ -227,6 +230,9 @@ pub struct GasConfig {
     /// Price's `α_u`.
     #[serde(default = "one")]
     pub conductivity: f64,
+    /// The conductivity stood down where the viscosity switch finds a shock.
+    #[serde(default = "yes")]
+    pub conductivity_limiter: bool,
     /// Evolve the entropy function instead of the internal energy.
     #[serde(default)]
     pub entropy: bool,

@@ -66,6 +66,18 @@ pub fn shock_radius<K: Kernel, const D: usize>(
     dr: f64,
     reach: f64,
 ) -> f64 {
+    densest_shell(sim, centre, dr, reach).0
+}
+
+/// The densest spherical shell of width `dr` about `centre` out to `reach`:
+/// its centre's radius and its particles' mean density (the binned profile's
+/// peak, which a shock's jump `(γ+1)/(γ−1)` bounds).
+pub fn densest_shell<K: Kernel, const D: usize>(
+    sim: &GasSimulation<K, D>,
+    centre: Vector<D>,
+    dr: f64,
+    reach: f64,
+) -> (f64, f64) {
     let bins = (reach / dr).ceil().max(1.0) as usize;
     let mut sums = vec![(0.0, 0usize); bins];
     let domain: &Domain<D> = sim.domain();
@@ -78,5 +90,5 @@ pub fn shock_radius<K: Kernel, const D: usize>(
     }
     let mean = |k: usize| sums[k].0 / sums[k].1.max(1) as f64;
     let peak = (0..bins).max_by(|&a, &b| mean(a).total_cmp(&mean(b))).unwrap_or(0);
-    (peak as f64 + 0.5) * dr
+    ((peak as f64 + 0.5) * dr, mean(peak))
 }

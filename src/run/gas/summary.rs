@@ -171,14 +171,19 @@ fn check<K: Kernel, const D: usize>(
             let dx = output.scene.particles.spacing;
             let exact = solution.shock_radius(*energy, *density, t);
             let reach = 1.5 * exact.max(dx);
-            let radius = sedov_taylor::shock_radius(sim, c, 0.5 * dx, reach);
+            let (radius, peak) = sedov_taylor::densest_shell(sim, c, 0.5 * dx, reach);
+            let jump = (solution.gamma + 1.0) / (solution.gamma - 1.0) * density;
             summary.push_str(&format!(
-                "shock radius (the densest shell) {radius:.4} against the Sedov–Taylor R(t) = {exact:.4} ({:+.2}%; ξ₀ = {:.4})\n",
+                "shock radius (the densest shell) {radius:.4} against the Sedov–Taylor R(t) = {exact:.4} ({:+.2}%; ξ₀ = {:.4})\n\
+                 the densest shell's density {peak:.4}: {:.3} of the jump {jump:.4}\n",
                 100.0 * (radius / exact - 1.0),
-                solution.xi0
+                solution.xi0,
+                peak / jump
             ));
             set("shock_radius", radius);
             set("exact_shock_radius", exact);
+            set("peak_shell_density", peak);
+            set("peak_shell_fraction_of_jump", peak / jump);
         }
         Reference::Noh { density } => {
             let (inside, count) = noh::density_between(sim, 0.0, 0.1);
