@@ -86,6 +86,7 @@ fn adaptive(c: &mut Criterion) {
         })
     });
     group.bench_function("levels/symmetric", |b| {
+        // New searches every time, as a first step builds them.
         b.iter(|| {
             fill_adaptive_lists_in_levels(
                 &domain,
@@ -97,6 +98,7 @@ fn adaptive(c: &mut Criterion) {
                 Reach::Symmetric,
                 x.len(),
                 &mut lists,
+                &mut sph::neighbours::LevelSearches::default(),
             )
             .unwrap();
             black_box(lists.pair_count())

@@ -65,7 +65,8 @@ use crate::integrate::{saitoh_makino2009, time_bins};
 use crate::kernels::{Kernel, ScaledKernel};
 use crate::math::Vector;
 use crate::neighbours::{
-    NeighbourLists, Reach, SearchError, Whole, fill_adaptive_lists_in_levels, fill_symmetric_lists_of_rows,
+    LevelSearches, NeighbourLists, Reach, SearchError, Whole, fill_adaptive_lists_in_levels,
+    fill_symmetric_lists_of_rows,
 };
 pub use crate::physics::pressure::GasFormulation;
 use crate::physics::springel_hernquist2002::{
@@ -299,6 +300,9 @@ pub struct GasSimulation<K: Kernel, const D: usize> {
     /// step, predicted for its rates.
     predicted: Predicted<D>,
     lists: NeighbourLists,
+    /// The level searches of the last smoothing-length solve and lists,
+    /// whose memory (and, at the same radius, cell order) the next ones reuse.
+    levels: LevelSearches<D>,
     /// Copies of other ranks' particles after the owned ones, during a step.
     ghosts: usize,
     /// The whole set across ranks, which sizes the searches' cells (`None`:
@@ -482,6 +486,7 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
             rates: Rates::zeros(n),
             predicted: Predicted::default(),
             lists: NeighbourLists::new(),
+            levels: LevelSearches::default(),
             ghosts: 0,
             whole: None,
             time: 0.0,
@@ -954,6 +959,7 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
                     &p.smoothing_length,
                     &among,
                     &gradients,
+                    &mut self.levels,
                 )
             };
             match solved {
@@ -1008,6 +1014,7 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
                 Reach::Symmetric,
                 owned,
                 &mut self.lists,
+                &mut self.levels,
             )
         } else {
             fill_symmetric_lists_of_rows(
@@ -1020,6 +1027,7 @@ impl<K: Kernel, const D: usize> GasSimulation<K, D> {
                 &rows,
                 owned,
                 &mut self.lists,
+                &mut self.levels,
             )
         };
         // Every rank searches the same radius over finite positions: all

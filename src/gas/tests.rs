@@ -559,12 +559,14 @@ fn velocity_gradients_of_a_linear_field_at_the_solved_smoothing_lengths() {
         .collect();
     let ids: Vec<u64> = (0..n as u64).collect();
     let among = Among { owned: n, rows: None, ids: &ids, whole: None, reach: f64::INFINITY, largest: &|x| x };
+    let mut levels = crate::neighbours::LevelSearches::default();
     // The pressure–energy sums of a varying energy, against the same brute force.
     let u: Vec<f64> = p.position.iter().map(|x| 1.0 + x[0] + 0.5 * x[1] * x[2]).collect();
     let gradients = VelocityGradients { kernel: Cubic, v: &v, m: &p.mass, u: Some(&u) };
     let settings = SmoothingLengthSettings::default();
     let (found, values) =
-        solve_among(Cubic, settings, &domain, &p.position, &p.mass, &vec![0.1; n], &among, &gradients).unwrap();
+        solve_among(Cubic, settings, &domain, &p.position, &p.mass, &vec![0.1; n], &among, &gradients, &mut levels)
+            .unwrap();
     let curl = [a[2][1] - a[1][2], a[0][2] - a[2][0], a[1][0] - a[0][1]];
     let curl_length = (curl[0] * curl[0] + curl[1] * curl[1] + curl[2] * curl[2]).sqrt();
     let mut interior = 0;

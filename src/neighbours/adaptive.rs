@@ -22,7 +22,7 @@
 //! The lists are exact: the tests compare both paths with brute force.
 
 use super::lists::CHUNK_ROWS;
-use super::{Method, NeighbourLists, NeighbourSearch, SearchError, Whole};
+use super::{Method, NeighbourLists, NeighbourSearch, SearchError, Whole, check_positions};
 use crate::domain::Domain;
 use crate::math::Vector;
 use rayon::prelude::*;
@@ -98,13 +98,70 @@ pub fn fill_adaptive_lists_of<const D: usize>(
 /// level's search radius (a power-of-two fraction of `largest`, exact).
 pub fn level_of(radius: f64, largest: f64) -> (usize, f64) {
     debug_assert!(radius <= largest, "radius {radius} above the largest {largest}");
-    let mut k =
-        if radius > 0.0 { ((largest / radius).log2().floor().max(0.0) as usize).min(LEVELS - 1) } else { LEVELS - 1 };
-    // The logarithm may round up across a power of two: step back until covered.
-    while k > 0 && largest * 0.5f64.powi(k as i32) < radius {
+    // The binary exponent of the ratio is its logarithm's floor up to the
+    // rounding of the division; the comparisons below, exact, settle it.
+    let mut k = if radius > 0.0 {
+        let exponent = ((largest / radius).to_bits() >> 52 & 0x7ff) as i64 - 1023;
+        exponent.clamp(0, LEVELS as i64 - 1) as usize
+    } else {
+        LEVELS - 1
+    };
+    while k > 0 && largest * half_power(k) < radius {
         k -= 1;
     }
-    (k, largest * 0.5f64.powi(k as i32))
+    while k + 1 < LEVELS && largest * half_power(k + 1) >= radius {
+        k += 1;
+    }
+    (k, largest * half_power(k))
+}
+
+/// `2^−k`, exactly.
+fn half_power(k: usize) -> f64 {
+    debug_assert!(k < 1023);
+    f64::from_bits((1023 - k as u64) << 52)
+}
+
+/// The level searches of earlier calls of [`for_each_level`], kept so that a
+/// level rebuilds into the memory of an earlier one instead of allocating
+/// its own, and, where an earlier search had the same radius, sorts only the
+/// particles that changed cells since. A search gives the same neighbours
+/// in the same order however it was built. At most [`KEPT_LEVELS`] are kept;
+/// a clone starts empty (they are scratch).
+#[derive(Debug, Default)]
+pub struct LevelSearches<const D: usize> {
+    kept: Vec<NeighbourSearch<D>>,
+}
+
+/// The most level searches a [`LevelSearches`] keeps.
+pub const KEPT_LEVELS: usize = 2;
+
+impl<const D: usize> Clone for LevelSearches<D> {
+    fn clone(&self) -> Self {
+        Self::default()
+    }
+}
+
+impl<const D: usize> LevelSearches<D> {
+    /// A compact-hash search at `radius` in `domain`: a kept one of that
+    /// radius, else a kept one set to it, else a new one.
+    fn take(&mut self, domain: &Domain<D>, radius: f64) -> Result<NeighbourSearch<D>, SearchError> {
+        let same = self.kept.iter().position(|s| s.radius == radius && s.domain == *domain);
+        match same.map(|k| self.kept.swap_remove(k)).or_else(|| self.kept.pop()) {
+            Some(mut search) => {
+                search.set_radius(*domain, radius)?;
+                Ok(search)
+            }
+            None => NeighbourSearch::new(Method::CompactHash, *domain, radius),
+        }
+    }
+
+    /// Keeps `search` for a later level; the oldest kept goes first.
+    fn keep(&mut self, search: NeighbourSearch<D>) {
+        if self.kept.len() == KEPT_LEVELS {
+            self.kept.remove(0);
+        }
+        self.kept.push(search);
+    }
 }
 
 /// Calls `visit(search, level_radius, members)` for every level that has
@@ -116,7 +173,8 @@ pub fn level_of(radius: f64, largest: f64) -> (usize, f64) {
 /// `(particle, support radius)` with radii at most `largest`, which every rank
 /// of a distributed set must agree on. With `reaches` (every particle's
 /// support radius), each level's search holds them, capped at its radius,
-/// for [`NeighbourSearch::for_each_neighbour_reaching`].
+/// for [`NeighbourSearch::for_each_neighbour_reaching`]. The searches build
+/// into `levels` (see [`LevelSearches`]) and stay there for the next call.
 #[allow(clippy::too_many_arguments)]
 pub fn for_each_level<const D: usize>(
     domain: &Domain<D>,
@@ -126,6 +184,7 @@ pub fn for_each_level<const D: usize>(
     largest: f64,
     queries: impl IntoIterator<Item = (usize, f64)>,
     reaches: Option<&[f64]>,
+    levels: &mut LevelSearches<D>,
     mut visit: impl FnMut(&NeighbourSearch<D>, f64, &[usize]),
 ) -> Result<(), SearchError> {
     let mut members: [Vec<usize>; LEVELS] = Default::default();
@@ -133,21 +192,23 @@ pub fn for_each_level<const D: usize>(
         assert!(radius <= largest, "the support radius {radius} of particle {i} exceeds the largest radius {largest}");
         members[level_of(radius, largest).0].push(i);
     }
+    // One check of the positions serves every level.
+    let bounds = check_positions(domain, positions)?;
     for (k, level) in members.iter().enumerate() {
         if level.is_empty() {
             continue;
         }
-        let radius = largest * 0.5f64.powi(k as i32);
+        let radius = largest * half_power(k);
         // Compact hashing: its cells are as small as the level's radius even
         // where the particles spread over a box thousands of radii wide; a
         // dense cell table would widen them to bound its memory.
-        let mut search = NeighbourSearch::new(Method::CompactHash, *domain, radius)?;
-        search.update_in_id_order(positions, ids, whole)?;
+        let mut search = levels.take(domain, radius)?;
+        search.rebuild_in_id_order(positions, bounds, ids, whole);
         if let Some(reaches) = reaches {
-            let capped: Vec<f64> = reaches.iter().map(|&r| r.min(radius)).collect();
-            search.set_reaches(&capped);
+            search.set_reaches(reaches);
         }
         visit(&search, radius, level);
+        levels.keep(search);
     }
     Ok(())
 }
@@ -169,6 +230,7 @@ pub fn fill_adaptive_lists_in_levels<const D: usize>(
     reach: Reach,
     rows: usize,
     lists: &mut NeighbourLists,
+    levels: &mut LevelSearches<D>,
 ) -> Result<(), SearchError> {
     let n = positions.len();
     assert_eq!(radii.len(), n, "one radius per particle");
@@ -176,7 +238,9 @@ pub fn fill_adaptive_lists_in_levels<const D: usize>(
     assert!(rows <= n, "{rows} rows of {n} particles");
     if reach == Reach::Symmetric {
         let every: Vec<usize> = (0..rows).collect();
-        return fill_symmetric_lists_of_rows(domain, positions, ids, whole, radii, largest, &every, rows, lists);
+        return fill_symmetric_lists_of_rows(
+            domain, positions, ids, whole, radii, largest, &every, rows, lists, levels,
+        );
     }
     let mut gather: Vec<Vec<u32>> = vec![Vec::new(); rows];
     for_each_level(
@@ -187,6 +251,7 @@ pub fn fill_adaptive_lists_in_levels<const D: usize>(
         largest,
         (0..rows).map(|i| (i, radii[i])),
         None,
+        levels,
         |search, _, members| {
             let found: Vec<Vec<u32>> = members
                 .par_iter()
@@ -212,10 +277,11 @@ pub fn fill_adaptive_lists_in_levels<const D: usize>(
 /// neighbours of smaller or equal reach come from a search at the row's own
 /// level over every particle; those whose reach is the wider, from a search
 /// at each shallower level over that level's particles alone, so no
-/// particle outside the rows is queried. A row is in
-/// its level search's order, or, where neighbours of a shallower level join
-/// it, in id order: either depends on the particles near the row only, not
-/// on how many ranks hold the set.
+/// particle outside the rows is queried. A row holds its own level's
+/// neighbours in that search's order, then those of each shallower level
+/// that its own search did not find, in that level's search's order (the
+/// whole set's cells, a cell's particles in id order): an order of the
+/// particles near the row only, not of how many ranks hold the set.
 #[allow(clippy::too_many_arguments)]
 pub fn fill_symmetric_lists_of_rows<const D: usize>(
     domain: &Domain<D>,
@@ -227,11 +293,18 @@ pub fn fill_symmetric_lists_of_rows<const D: usize>(
     rows: &[usize],
     owned: usize,
     lists: &mut NeighbourLists,
+    levels: &mut LevelSearches<D>,
 ) -> Result<(), SearchError> {
     let n = positions.len();
     assert_eq!(radii.len(), n, "one radius per particle");
     assert_eq!(ids.len(), n, "one id per particle");
     assert!(owned <= n, "{owned} rows of {n} particles");
+    // The cells of the whole set, also for the searches over one level's
+    // particles: their order is then that of any rank holding them.
+    let whole = Some(match whole {
+        Some(whole) => whole,
+        None => Whole { bounds: check_positions(domain, positions)?, count: n },
+    });
     // Each row's neighbours from its own level (in its search's order), and those
     // found from the shallower levels (whose reach is the wider).
     let mut found: Vec<Vec<u32>> = vec![Vec::new(); rows.len()];
@@ -250,6 +323,7 @@ pub fn fill_symmetric_lists_of_rows<const D: usize>(
         largest,
         rows.iter().map(|&i| (i, radii[i])),
         Some(radii),
+        levels,
         |search, _, members| {
             let rows_found: Vec<Vec<u32>> = members
                 .par_iter()
@@ -271,21 +345,24 @@ pub fn fill_symmetric_lists_of_rows<const D: usize>(
     }
     // The particles of each level shallower than a row's: those whose reach
     // may exceed the row's level radius.
+    // A particle is shallower than level `d` exactly where that level's radius does not cover it.
+    let deepest_radius = largest * half_power(deepest_row_level);
     let mut members: Vec<Vec<usize>> = vec![Vec::new(); LEVELS];
     for (j, &radius) in radii.iter().enumerate() {
-        let (k, _) = level_of(radius, largest);
-        if k < deepest_row_level {
-            members[k].push(j);
+        if radius > deepest_radius {
+            members[level_of(radius, largest).0].push(j);
         }
     }
     for (k, level) in members.iter().enumerate() {
         if level.is_empty() {
             continue;
         }
-        let radius = largest * 0.5f64.powi(k as i32);
+        let radius = largest * half_power(k);
         let points: Vec<Vector<D>> = level.iter().map(|&j| positions[j]).collect();
+        let level_ids: Vec<u64> = level.iter().map(|&j| ids[j]).collect();
         let mut search = NeighbourSearch::new(Method::CompactHash, *domain, radius)?;
-        search.update(&points)?;
+        // In id order within the whole set's cells: the order of the ids and positions alone.
+        search.update_in_id_order(&points, &level_ids, whole)?;
         let extra: Vec<(usize, Vec<u32>)> = rows
             .par_iter()
             .enumerate()
@@ -294,7 +371,8 @@ pub fn fill_symmetric_lists_of_rows<const D: usize>(
                 let mut row = Vec::new();
                 search.for_each_within(positions[i], |m, _, r| {
                     let j = level[m];
-                    if j != i && r < radii[j] {
+                    // Those within the row's level radius are in its own search's part already.
+                    if j != i && r < radii[j] && !found[s].contains(&(j as u32)) {
                         row.push(j as u32);
                     }
                 });
@@ -307,35 +385,15 @@ pub fn fill_symmetric_lists_of_rows<const D: usize>(
     }
     lists.row_of.clear();
     lists.fill_chunks(owned, |first, chunk| {
-        let mut keyed = Vec::new();
         for &s in &slot[first..(first + CHUNK_ROWS).min(owned)] {
             if s != usize::MAX {
-                if wider[s].is_empty() {
-                    chunk.indices.extend_from_slice(&found[s]);
-                } else {
-                    keyed.clear();
-                    keyed.extend(found[s].iter().chain(&wider[s]).map(|&j| (ids[j as usize], j)));
-                    append_in_id_order(&mut keyed, &mut chunk.indices);
-                }
+                chunk.indices.extend_from_slice(&found[s]);
+                chunk.indices.extend_from_slice(&wider[s]);
             }
             chunk.ends.push(chunk.indices.len() as u32);
         }
     });
     Ok(())
-}
-
-/// Sorts `keyed` (pairs `(id, index)`, each id of one particle) by id and
-/// appends their indices to `out`, each once. The ids travel with the
-/// indices, so the sort reads no other array.
-fn append_in_id_order(keyed: &mut [(u64, u32)], out: &mut Vec<u32>) {
-    keyed.sort_unstable_by_key(|&(id, _)| id);
-    let mut last = None;
-    for &(id, j) in keyed.iter() {
-        if last != Some(id) {
-            out.push(j);
-            last = Some(id);
-        }
-    }
 }
 
 #[cfg(test)]
@@ -419,14 +477,26 @@ mod tests {
                 *radius *= 10f64.powi(-(((i / 7) % 4) as i32));
             }
             let largest = h.iter().copied().fold(0.0, f64::max);
-            let levels: std::collections::BTreeSet<usize> = h.iter().map(|&r| level_of(r, largest).0).collect();
-            assert!(levels.contains(&0) && levels.contains(&(LEVELS - 1)), "levels {levels:?}");
+            let occupied: std::collections::BTreeSet<usize> = h.iter().map(|&r| level_of(r, largest).0).collect();
+            assert!(occupied.contains(&0) && occupied.contains(&(LEVELS - 1)), "levels {occupied:?}");
+            let mut levels = LevelSearches::default();
             // Ids in an order unrelated to the indices.
             let ids: Vec<u64> = (0..x.len() as u64).map(|i| (i * 7919) % 1_000_003).collect();
             for reach in [Reach::Gather, Reach::Symmetric] {
                 let mut lists = NeighbourLists::new();
-                fill_adaptive_lists_in_levels(&domain, &x, &ids, None, &h, largest, reach, x.len(), &mut lists)
-                    .unwrap();
+                fill_adaptive_lists_in_levels(
+                    &domain,
+                    &x,
+                    &ids,
+                    None,
+                    &h,
+                    largest,
+                    reach,
+                    x.len(),
+                    &mut lists,
+                    &mut levels,
+                )
+                .unwrap();
                 // The same set in reverse index order: each row's neighbours,
                 // as ids, come in the same order (it depends on the ids and
                 // positions alone, as on any number of ranks).
@@ -434,8 +504,19 @@ mod tests {
                 let ids_r: Vec<u64> = ids.iter().rev().copied().collect();
                 let h_r: Vec<f64> = h.iter().rev().copied().collect();
                 let mut lists_r = NeighbourLists::new();
-                fill_adaptive_lists_in_levels(&domain, &x_r, &ids_r, None, &h_r, largest, reach, x.len(), &mut lists_r)
-                    .unwrap();
+                fill_adaptive_lists_in_levels(
+                    &domain,
+                    &x_r,
+                    &ids_r,
+                    None,
+                    &h_r,
+                    largest,
+                    reach,
+                    x.len(),
+                    &mut lists_r,
+                    &mut levels,
+                )
+                .unwrap();
                 let mut pairs = 0;
                 for i in 0..x.len() {
                     let got = lists.neighbours(i).to_vec();
@@ -468,13 +549,65 @@ mod tests {
         let ids: Vec<u64> = (0..x.len() as u64).collect();
         let rows = 200;
         let mut lists = NeighbourLists::new();
-        fill_adaptive_lists_in_levels(&domain, &x, &ids, None, &h, largest, Reach::Symmetric, rows, &mut lists)
-            .unwrap();
+        let mut levels = LevelSearches::default();
+        fill_adaptive_lists_in_levels(
+            &domain,
+            &x,
+            &ids,
+            None,
+            &h,
+            largest,
+            Reach::Symmetric,
+            rows,
+            &mut lists,
+            &mut levels,
+        )
+        .unwrap();
         assert_eq!(lists.len(), rows);
         for i in 0..rows {
             let mut got = lists.neighbours(i).to_vec();
             got.sort_unstable();
             assert_eq!(got, brute_force(&domain, &x, &h, Reach::Symmetric, i), "row {i}");
+        }
+    }
+
+    #[test]
+    fn kept_level_searches_give_the_lists_of_new_ones() {
+        // Searches kept from earlier calls (the same radii, then others, then
+        // moved particles, some across cells) give the lists of new searches.
+        let domain = Domain::<2>::periodic_cube(1.0).unwrap();
+        let (mut x, h) = cloud(&domain);
+        let ids: Vec<u64> = (0..x.len() as u64).map(|i| (i * 7919) % 1_000_003).collect();
+        let rows: Vec<usize> = (0..x.len()).step_by(2).collect();
+        let mut kept = LevelSearches::default();
+        for round in 0..6 {
+            let scale = if round % 3 == 2 { 0.7 } else { 1.0 };
+            let radii: Vec<f64> = h.iter().map(|r| r * scale).collect();
+            let largest = radii.iter().copied().fold(0.0, f64::max);
+            let lists_of = |levels: &mut LevelSearches<2>, x: &[Vector<2>]| {
+                let mut lists = NeighbourLists::new();
+                fill_symmetric_lists_of_rows(
+                    &domain,
+                    x,
+                    &ids,
+                    None,
+                    &radii,
+                    largest,
+                    &rows,
+                    x.len(),
+                    &mut lists,
+                    levels,
+                )
+                .unwrap();
+                (0..x.len()).map(|i| lists.neighbours(i).to_vec()).collect::<Vec<_>>()
+            };
+            assert_eq!(lists_of(&mut kept, &x), lists_of(&mut LevelSearches::default(), &x), "round {round}");
+            assert!(kept.kept.len() <= KEPT_LEVELS);
+            if round >= 3 {
+                for (i, xi) in x.iter_mut().enumerate() {
+                    *xi = domain.wrap(*xi + Vector::from_fn(|k| 0.004 * ((i * (k + 3)) as f64 * 0.37).sin()));
+                }
+            }
         }
     }
 
@@ -489,7 +622,9 @@ mod tests {
             let owned = 200;
             let rows: Vec<usize> = (0..owned).step_by(3).collect();
             let mut lists = NeighbourLists::new();
-            fill_symmetric_lists_of_rows(&domain, &x, &ids, None, &h, largest, &rows, owned, &mut lists).unwrap();
+            let mut levels = LevelSearches::default();
+            fill_symmetric_lists_of_rows(&domain, &x, &ids, None, &h, largest, &rows, owned, &mut lists, &mut levels)
+                .unwrap();
             assert_eq!(lists.len(), owned);
             let mut pairs = 0;
             for i in 0..owned {
@@ -513,6 +648,23 @@ mod tests {
         }
         assert_eq!(level_of(0.15, 0.3), (1, 0.15), "a radius on a level's edge belongs to it");
         assert_eq!(level_of(1e-9, 0.3).0, LEVELS - 1, "the deepest level takes the smallest radii");
+        // Against the definition, on radii at and beside every level's edge.
+        for largest in [0.3, 1.0, 0.1 + 0.2, 7.0 / 3.0] {
+            for k in 0..LEVELS + 2 {
+                let edge = largest * 0.5f64.powi(k as i32);
+                for radius in [edge, edge.next_up(), edge.next_down(), edge * 0.75, edge * 1.3] {
+                    if radius > largest {
+                        continue;
+                    }
+                    let deepest = (0..LEVELS).rev().find(|&d| largest * 0.5f64.powi(d as i32) >= radius).unwrap();
+                    assert_eq!(
+                        level_of(radius, largest),
+                        (deepest, largest * 0.5f64.powi(deepest as i32)),
+                        "{radius} of {largest}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]

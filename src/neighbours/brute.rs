@@ -49,9 +49,9 @@ impl<const D: usize> SearchMethod<D> for Brute<D> {
         self.reaches.clear();
     }
 
-    fn set_reaches(&mut self, reaches: &[f64]) {
+    fn set_reaches(&mut self, reaches: &[f64], cap: f64) {
         self.reaches.clear();
-        self.reaches.extend_from_slice(reaches);
+        self.reaches.extend(reaches.iter().map(|&r| r.min(cap)));
     }
 
     fn for_each_neighbour_reaching<F: FnMut(usize)>(&self, i: usize, reach: f64, mut f: F) {

@@ -348,11 +348,11 @@ impl<const D: usize, I: CellIndex<D>> SearchMethod<D> for CellSearch<D, I> {
         });
     }
 
-    fn set_reaches(&mut self, reaches: &[f64]) {
+    fn set_reaches(&mut self, reaches: &[f64], cap: f64) {
         assert_eq!(reaches.len(), self.order.len(), "one reach per particle");
         let (order, keys) = (&self.order, &self.slot_key);
         self.slot_reach.clear();
-        self.slot_reach.extend(order.iter().map(|&i| reaches[i as usize]));
+        self.slot_reach.extend(order.iter().map(|&i| reaches[i as usize].min(cap)));
         self.cell_reach.clear();
         self.cell_reach.extend_from_slice(&self.slot_reach);
         // The maximum over each run of equal keys (a cell, or a bucket of cells), at each of its slots.

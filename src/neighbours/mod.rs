@@ -33,8 +33,8 @@ mod sort;
 mod spatial_hash;
 
 pub use adaptive::{
-    Reach, fill_adaptive_lists, fill_adaptive_lists_in_levels, fill_adaptive_lists_of, fill_symmetric_lists_of_rows,
-    for_each_level,
+    KEPT_LEVELS, LevelSearches, Reach, fill_adaptive_lists, fill_adaptive_lists_in_levels, fill_adaptive_lists_of,
+    fill_symmetric_lists_of_rows, for_each_level,
 };
 use brute::Brute;
 use compact_hash::CompactHash;
@@ -171,9 +171,9 @@ pub(crate) trait SearchMethod<const D: usize>: Send + Sync {
         })
     }
 
-    /// Records each particle's reach (at most the radius), for
+    /// Records each particle's reach, capped at `cap` (the radius), for
     /// [`for_each_neighbour_reaching`](Self::for_each_neighbour_reaching).
-    fn set_reaches(&mut self, reaches: &[f64]);
+    fn set_reaches(&mut self, reaches: &[f64], cap: f64);
 
     /// Calls `f(j)` for every neighbour `j ≠ i` of particle `i` closer than
     /// the wider of `reach` and `j`'s own, in the order of
@@ -364,8 +364,21 @@ impl<const D: usize> NeighbourSearch<D> {
         ids: &[u64],
         whole: Option<Whole<D>>,
     ) -> Result<(), SearchError> {
-        assert_eq!(ids.len(), positions.len(), "one id per particle");
         let bounds = check_positions(&self.domain, positions)?;
+        self.rebuild_in_id_order(positions, bounds, ids, whole);
+        Ok(())
+    }
+
+    /// [`update_in_id_order`](Self::update_in_id_order) of positions that
+    /// [`check_positions`] passed, with the bounds it found.
+    pub(crate) fn rebuild_in_id_order(
+        &mut self,
+        positions: &[Vector<D>],
+        bounds: (Vector<D>, Vector<D>),
+        ids: &[u64],
+        whole: Option<Whole<D>>,
+    ) {
+        assert_eq!(ids.len(), positions.len(), "one id per particle");
         self.tie.update(ids);
         let extent = match whole {
             Some(w) => Extent { bounds: w.bounds, count: w.count, tie: Some(&self.tie) },
@@ -375,6 +388,14 @@ impl<const D: usize> NeighbourSearch<D> {
         let structure = &mut self.structure;
         rayon::scope(|_| on_structure!(structure, s => s.rebuild(positions, &extent, domain, radius)));
         self.len = positions.len();
+    }
+
+    /// Moves the search to `radius` in `domain` (checked as [`new`](Self::new)
+    /// checks them), keeping its memory; the next update rebuilds it there.
+    pub(crate) fn set_radius(&mut self, domain: Domain<D>, radius: f64) -> Result<(), SearchError> {
+        check_radius(&domain, radius)?;
+        self.domain = domain;
+        self.radius = radius;
         Ok(())
     }
 
@@ -396,13 +417,14 @@ impl<const D: usize> NeighbourSearch<D> {
         on_structure!(&self.structure, s => s.for_each_neighbour_within(i, reach, f))
     }
 
-    /// Records each particle's reach `R_j` (at most the radius; `reaches` in
-    /// particle order), for
+    /// Records each particle's reach `R_j` (`reaches` in particle order,
+    /// capped at the radius), for
     /// [`for_each_neighbour_reaching`](Self::for_each_neighbour_reaching).
     /// An update forgets them.
     pub fn set_reaches(&mut self, reaches: &[f64]) {
         assert_eq!(reaches.len(), self.len, "one reach per particle");
-        on_structure!(&mut self.structure, s => s.set_reaches(reaches))
+        let cap = self.radius;
+        on_structure!(&mut self.structure, s => s.set_reaches(reaches, cap))
     }
 
     /// Calls `f(j)` for every neighbour `j` of `i` closer than

@@ -24,7 +24,7 @@
 use crate::domain::Domain;
 use crate::kernels::Kernel;
 use crate::math::Vector;
-use crate::neighbours::{SearchError, for_each_level};
+use crate::neighbours::{LevelSearches, SearchError, for_each_level};
 use rayon::prelude::*;
 use std::fmt;
 
@@ -117,7 +117,8 @@ pub fn solve<K: Kernel, const D: usize>(
     let ids: Vec<u64> = (0..positions.len() as u64).collect();
     let among =
         Among { owned: positions.len(), rows: None, ids: &ids, whole: None, reach: f64::INFINITY, largest: &|x| x };
-    match solve_among(kernel, settings, domain, positions, mass, h, &among, &()) {
+    let mut levels = LevelSearches::default();
+    match solve_among(kernel, settings, domain, positions, mass, h, &among, &(), &mut levels) {
         Ok((found, _)) => Ok(found),
         Err(Unsolved::Failed(e)) => Err(e),
         // One set: nothing lies beyond its reach, and no one else fails.
@@ -197,7 +198,7 @@ pub(crate) fn first_reach(largest_h: f64) -> f64 {
 /// the order it would in the whole set, and gets the same bits. Every rank runs the same rounds; a
 /// failure anywhere ends them everywhere. Returns the solved particles' values,
 /// and `sum`'s value of each at its solved `h` (in particle order, `Default`
-/// for the particles not solved).
+/// for the particles not solved). The level searches build into `levels`.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn solve_among<K: Kernel, const D: usize, A: AtSolved<D>>(
     kernel: K,
@@ -208,6 +209,7 @@ pub(crate) fn solve_among<K: Kernel, const D: usize, A: AtSolved<D>>(
     h: &[f64],
     among: &Among<'_, D>,
     sum: &A,
+    levels: &mut LevelSearches<D>,
 ) -> Result<(SmoothingLengths, Vec<A::Value>), Unsolved> {
     let s = settings;
     assert_eq!(positions.len(), mass.len(), "one mass per particle");
@@ -254,8 +256,16 @@ pub(crate) fn solve_among<K: Kernel, const D: usize, A: AtSolved<D>>(
         // of that radius; the reach bounds the h it may find in this round.
         let mut results: Vec<(usize, Outcome, A::Value)> = Vec::with_capacity(pending.len());
         let queries = pending.iter().map(|&i| (i, SUPPORT_PER_H * REACH * out.h[i]));
-        let searched =
-            for_each_level(domain, positions, among.ids, among.whole, radius, queries, None, |search, _, members| {
+        let searched = for_each_level(
+            domain,
+            positions,
+            among.ids,
+            among.whole,
+            radius,
+            queries,
+            None,
+            levels,
+            |search, _, members| {
                 let solved = members.par_iter().map_init(
                     || (Vec::new(), Vec::new()),
                     |(masses, candidates): &mut (Vec<(f64, f64)>, Vec<Candidate<D>>), &i| {
@@ -277,7 +287,8 @@ pub(crate) fn solve_among<K: Kernel, const D: usize, A: AtSolved<D>>(
                     },
                 );
                 results.par_extend(solved);
-            });
+            },
+        );
         if let Err(e) = searched {
             failure = Some(SmoothingLengthError::Search(e));
             pending.clear();
